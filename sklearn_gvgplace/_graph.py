@@ -193,7 +193,11 @@ def _as_edges(edges, n_nodes, where):
     if edges.ndim != 2 or edges.shape[1] != 2:
         raise ValueError(f"{where}: edges must have shape (E, 2), got {edges.shape}.")
     if not np.issubdtype(edges.dtype, np.integer):
-        if not np.all(np.isfinite(edges)) or np.any(edges != np.round(edges)):
+        if (
+            not np.issubdtype(edges.dtype, np.number)
+            or not np.all(np.isfinite(edges))
+            or np.any(edges != np.round(edges))
+        ):
             raise ValueError(f"{where}: edges must hold integer node indices.")
     edges = edges.astype(np.int64)
     bad = np.flatnonzero(np.any((edges < 0) | (edges >= n_nodes), axis=1))
@@ -318,7 +322,9 @@ class PlaceGraph:
 
         labels = self._per_node(labels, -1, None, "labels")
         if labels.size and not np.issubdtype(labels.dtype, np.integer):
-            if not np.all(np.isfinite(labels)) or np.any(labels != np.round(labels)):
+            if not np.issubdtype(labels.dtype, np.number) or (
+                not np.all(np.isfinite(labels)) or np.any(labels != np.round(labels))
+            ):
                 raise ValueError(f"{where}: labels must be integers (-1 = unlabelled).")
         labels = labels.astype(np.int64)
         if np.any(labels < -1):
@@ -599,7 +605,9 @@ def _normalise_index(key, n):
         # The ``X[idx, ...]`` form of sklearn.utils._safe_indexing.
         rest = key[1:]
         if any(k is not Ellipsis for k in rest):
-            raise IndexError("NodeTable supports only row indexing: X[rows] or X[rows, ...].")
+            raise IndexError(
+                "NodeTable supports only row indexing: X[rows] or X[rows, ...]."
+            )
         key = key[0]
     if isinstance(key, slice):
         return np.arange(n)[key]

@@ -1,0 +1,375 @@
+"""ConfidenceTreeFuser: one classifier per layer, fused on confidence trees."""
+
+import inspect
+from numbers import Integral
+
+import numpy as np
+from scipy import sparse
+from sklearn.base import (
+    BaseEstimator,
+    ClassifierMixin,
+    MetaEstimatorMixin,
+    _fit_context,
+    clone,
+)
+from sklearn.utils import get_tags
+from sklearn.utils._param_validation import HasMethods
+from sklearn.utils.metadata_routing import (
+    MetadataRouter,
+    MethodMapping,
+    _routing_enabled,
+    process_routing,
+)
+from sklearn.utils.validation import (
+    check_consistent_length,
+    check_is_fitted,
+    column_or_1d,
+    validate_data,
+)
+
+from ..metrics import labelled_accuracy_score
+from ..multilayer import Layer, LayeredGraph
+from ._confidence_tree import fuse_confidence_trees
+
+__all__ = ["ConfidenceTreeFuser"]
+
+UNLABELLED = -1
+
+
+def _accepts_graph(method):
+    """Whether ``method`` takes a ``graph`` argument by name (not via ``**kw``)."""
+    try:
+        params = inspect.signature(method).parameters
+    except (TypeError, ValueError):  # pragma: no cover - builtins
+        return False
+    return "graph" in params and params["graph"].kind in (
+        inspect.Parameter.POSITIONAL_OR_KEYWORD,
+        inspect.Parameter.KEYWORD_ONLY,
+    )
+
+
+class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
+    """Classify every layer of a GVG hierarchy and fuse on confidence trees.
+
+    The decision of Liao et al. 2016 (Section III-B). ``fit`` trains one clone
+    of ``estimator`` per layer of a :class:`~sklearn_gvgplace.multilayer.LayeredGraph`
+    on that layer's features and labels, passing the layer's adjacency as
+    ``graph=`` when the estimator's ``fit`` takes a ``graph`` argument.
+    ``predict`` computes every node's confidence c = p * q (eq. 2) from its
+    layer's ``predict_proba`` (with ``graph=`` too when accepted) and the
+    completeness q, then runs Algorithm 2 bottom-up and returns the labels of the
+    layer-1 nodes.
+
+    Given a plain 2-D array instead of a ``LayeredGraph``, the fuser sees one
+    layer without a graph and reduces to the base estimator; so does a
+    one-layer ``LayeredGraph``. Baselines therefore run through the same
+    pipeline.
+
+    Rows with ``y == -1`` are unlabelled: they are passed to every layer's
+    estimator as they are (a semi-supervised estimator uses them; wrap a
+    supervised one in :class:`~sklearn_gvgplace.baselines.LabelledOnlyClassifier`)
+    and are left out of :meth:`score`.
+
+    Parameters
+    ----------
+    estimator : classifier
+        Base estimator with ``fit`` and ``predict_proba``.
+    use_completeness : bool, default=True
+        Confidence c = p * q as in eq. 2; if False, c = p (an ablation).
+
+    Attributes
+    ----------
+    estimators_ : list of estimators
+        The fitted clone of each layer, bottom first.
+    classes_ : ndarray
+        Labels seen in the labelled rows (``y != -1``) of layer 1.
+    n_layers_ : int
+        Number of layers of the training data.
+    n_features_in_ : int
+        Number of features, when fitted on a 2-D array.
+
+    Examples
+    --------
+    >>> from sklearn.pipeline import Pipeline
+    >>> from sklearn_gvgplace import (ConfidenceTreeFuser, MultiLayerGVGTransformer,
+    ...                               NodeTable)
+    >>> from sklearn_gvgplace.baselines import LabelledOnlyClassifier
+    >>> from sklearn.linear_model import LogisticRegression
+    >>> from sklearn_gvgplace.datasets import make_office_building
+    >>> X = NodeTable.from_graphs([make_office_building(scale=0.4, random_state=0)])
+    >>> pipe = Pipeline([
+    ...     ("gvg", MultiLayerGVGTransformer(n_layers=2)),
+    ...     ("fuse", ConfidenceTreeFuser(LabelledOnlyClassifier(
+    ...         LogisticRegression(max_iter=500)))),
+    ... ]).fit(X, X.labels)
+    >>> pipe.predict(X).shape == (len(X),)
+    True
+    """
+
+    _parameter_constraints = {
+        "estimator": [HasMethods(["fit", "predict_proba"])],
+        "use_completeness": ["boolean"],
+    }
+
+    def __init__(self, estimator, *, use_completeness=True):
+        self.estimator = estimator
+        self.use_completeness = use_completeness
+
+    # ------------------------------------------------------------------ input
+    def _layers(self, X, *, reset, y=None):
+        """The layers of ``X``: a LayeredGraph, or a 2-D array as one layer."""
+        if isinstance(X, LayeredGraph):
+            if not reset:
+                self._check_n_layers(X)
+            if y is not None:
+                y = column_or_1d(y, warn=True)
+                check_consistent_length(X, y)
+            return X, y
+        if y is None:
+            X = validate_data(self, X, reset=reset)
+        else:
+            X, y = validate_data(self, X, y, reset=reset)
+        n = X.shape[0]
+        layer = Layer(
+            features=X,
+            adjacency=None,
+            completeness=np.ones(n),
+            node_index=np.arange(n),
+            parent=None,
+            positions=np.zeros((n, 2)),
+            edges=np.empty((0, 2), dtype=np.int64),
+            ranges=X,
+            angles=X,
+        )
+        return LayeredGraph([layer], np.zeros(n, dtype=np.int64)), y
+
+    def _check_n_layers(self, layered):
+        if layered.n_layers != self.n_layers_:
+            raise ValueError(
+                f"The fuser was fitted on {self.n_layers_} layers; X has "
+                f"{layered.n_layers}. Use the same MultiLayerGVGTransformer settings."
+            )
+
+    # -------------------------------------------------------------------- fit
+    @_fit_context(prefer_skip_nested_validation=False)
+    def fit(self, X, y, **fit_params):
+        """Fit one clone of the estimator per layer.
+
+        Parameters
+        ----------
+        X : LayeredGraph or array-like of shape (n_samples, n_features)
+            Output of :class:`MultiLayerGVGTransformer`, or plain features.
+        y : array-like of shape (n_samples,)
+            Labels of the layer-1 rows; -1 marks unlabelled rows.
+        **fit_params : dict
+            Passed to every layer's ``fit``. Arrays with one value per layer-1
+            row (such as ``sample_weight``) are given to each layer through its
+            nodes' layer-1 rows. With metadata routing enabled, only the
+            requested parameters are routed.
+
+        Returns
+        -------
+        self : object
+        """
+        if _routing_enabled():
+            routed = process_routing(self, "fit", **fit_params).estimator.fit
+        else:
+            routed = fit_params
+        if y is None:
+            raise ValueError(
+                f"{type(self).__name__} requires y to be passed, but the target y is "
+                "None."
+            )
+        layered, y = self._layers(X, reset=True, y=y)
+        labelled = np.asarray(y != UNLABELLED, dtype=bool).reshape(y.shape)
+        if not labelled.any():
+            raise ValueError(
+                "y holds no labelled row (every value is -1): at least one map must "
+                "be labelled."
+            )
+        self.classes_ = np.unique(y[labelled])
+        self.n_layers_ = layered.n_layers
+        self.estimators_ = []
+        for level, layer in enumerate(layered.layers):
+            est = clone(self.estimator)
+            kwargs = {
+                key: self._layer_param(value, layer, len(layered))
+                for key, value in routed.items()
+            }
+            if layer.adjacency is not None and _accepts_graph(est.fit):
+                kwargs["graph"] = layer.adjacency
+            y_layer = layered.layer_labels(y, level)
+            if not (y_layer != UNLABELLED).any():
+                raise ValueError(
+                    f"layer {level} has no labelled node: the labelled maps vanish "
+                    "when coarsened; use fewer layers."
+                )
+            est.fit(layer.features, y_layer, **kwargs)
+            self.estimators_.append(est)
+        return self
+
+    @staticmethod
+    def _layer_param(value, layer, n_rows):
+        if sparse.issparse(value) or not hasattr(value, "__len__"):
+            return value
+        arr = np.asarray(value) if not isinstance(value, str) else None
+        if arr is not None and arr.ndim >= 1 and arr.shape[0] == n_rows:
+            return arr[layer.node_index]
+        return value
+
+    # ---------------------------------------------------------------- predict
+    def _layer_outputs(self, layered):
+        """Per layer: probabilities over ``classes_``, labels and confidences."""
+        outputs = []
+        for est, layer in zip(self.estimators_, layered.layers):
+            kwargs = {}
+            if layer.adjacency is not None and _accepts_graph(est.predict_proba):
+                kwargs["graph"] = layer.adjacency
+            proba = np.asarray(est.predict_proba(layer.features, **kwargs))
+            # Align the columns with the fuser's classes (a layer may lack one).
+            full = np.zeros((proba.shape[0], self.classes_.size))
+            cols = np.searchsorted(self.classes_, est.classes_)
+            known = (cols < self.classes_.size) & (
+                self.classes_[np.minimum(cols, self.classes_.size - 1)] == est.classes_
+            )
+            full[:, cols[known]] = proba[:, known]
+            best = np.argmax(full, axis=1)
+            p = full[np.arange(full.shape[0]), best]
+            q = layer.completeness if self.use_completeness else 1.0
+            outputs.append((full, best, p * q))
+        return outputs
+
+    def _fuse(self, X):
+        check_is_fitted(self)
+        layered, _ = self._layers(X, reset=False)
+        outputs = self._layer_outputs(layered)
+        codes, source = fuse_confidence_trees(
+            layered.parents(),
+            [best for _, best, _ in outputs],
+            [conf for _, _, conf in outputs],
+            return_layer=True,
+        )
+        return layered, outputs, codes, source
+
+    def predict(self, X):
+        """Fused labels of the layer-1 rows.
+
+        Parameters
+        ----------
+        X : LayeredGraph or array-like of shape (n_samples, n_features)
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples,)
+        """
+        _, _, codes, _ = self._fuse(X)
+        return self.classes_[codes]
+
+    def predict_proba(self, X):
+        """Class probabilities of the layer whose label each row took.
+
+        The row of the ancestor (or the node itself) whose confidence won in
+        Algorithm 2, so that ``predict`` is the argmax of ``predict_proba``.
+
+        Parameters
+        ----------
+        X : LayeredGraph or array-like of shape (n_samples, n_features)
+
+        Returns
+        -------
+        proba : ndarray of shape (n_samples, n_classes)
+        """
+        layered, outputs, _, source = self._fuse(X)
+        proba = np.empty((len(layered), self.classes_.size))
+        for level, (full, _, _) in enumerate(outputs):
+            rows = source == level
+            proba[rows] = full[layered.ancestors(level)[rows]]
+        return proba
+
+    def predict_layer(self, X, layer):
+        """Layer ``layer``'s own predictions spread down to the layer-1 rows.
+
+        The paper's per-layer tables: every layer-1 node takes the label of its
+        ancestor in ``layer`` (0 = bottom).
+
+        Parameters
+        ----------
+        X : LayeredGraph
+        layer : int
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples,)
+        """
+        check_is_fitted(self)
+        layered, _ = self._layers(X, reset=False)
+        if not (isinstance(layer, Integral) and 0 <= layer < self.n_layers_):
+            raise ValueError(
+                f"layer must be an integer in [0, {self.n_layers_}), got {layer!r}."
+            )
+        _, best, _ = self._layer_outputs(layered)[layer]
+        return self.classes_[layered.spread_down(best, layer)]
+
+    def layer_confidences(self, X):
+        """Labels and confidences c = p * q of every node of every layer.
+
+        Parameters
+        ----------
+        X : LayeredGraph
+
+        Returns
+        -------
+        layers : list of (labels, confidences) tuples
+            One pair of arrays per layer, indexed by the layer's nodes.
+        """
+        check_is_fitted(self)
+        layered, _ = self._layers(X, reset=False)
+        return [
+            (self.classes_[best], conf)
+            for _, best, conf in self._layer_outputs(layered)
+        ]
+
+    def score(self, X, y, sample_weight=None):
+        """Accuracy on the labelled rows (``y != -1``) only.
+
+        Parameters
+        ----------
+        X : LayeredGraph or array-like of shape (n_samples, n_features)
+        y : array-like of shape (n_samples,)
+        sample_weight : array-like of shape (n_samples,), default=None
+
+        Returns
+        -------
+        score : float
+        """
+        return labelled_accuracy_score(y, self.predict(X), sample_weight=sample_weight)
+
+    # ------------------------------------------------------- metadata routing
+    def get_metadata_routing(self):
+        """Metadata routing of this object (see scikit-learn's user guide).
+
+        Returns
+        -------
+        routing : MetadataRouter
+        """
+        return (
+            MetadataRouter(owner=self)
+            .add_self_request(self)
+            .add(
+                estimator=self.estimator,
+                method_mapping=MethodMapping()
+                .add(caller="fit", callee="fit")
+                .add(caller="predict", callee="predict_proba")
+                .add(caller="predict_proba", callee="predict_proba"),
+            )
+        )
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        base = get_tags(self.estimator)
+        tags.input_tags.allow_nan = base.input_tags.allow_nan
+        tags.input_tags.sparse = False
+        tags.input_tags.positive_only = base.input_tags.positive_only
+        tags.classifier_tags.multi_class = base.classifier_tags.multi_class
+        tags.non_deterministic = base.non_deterministic
+        return tags

@@ -1,0 +1,194 @@
+"""Fused scans: a local log-odds grid from neighbouring scans, then a virtual scan.
+
+The per-node work of the paper's Section III-A, compiled with numba on top of the
+exact traversal of :mod:`sklearn_gvgplace.raycast` (the same kernel that simulates
+the scans): insert the scans of a node and of its neighbours into a local
+occupancy grid by the known poses, then ray-cast a 360-degree scan from the node.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..raycast._traversal import _insert_ray, _ray_first_hit
+
+__all__ = ["fuse_virtual_scans"]
+
+
+@njit(cache=True, nogil=True)
+def _fuse_nodes(
+    positions,
+    ranges,
+    angles,
+    free_on_no_return,
+    centres,
+    indptr,
+    indices,
+    resolution,
+    max_range,
+    l_occ,
+    l_free,
+    l_min,
+    l_max,
+    virtual_angles,
+    out,
+):
+    """Virtual scans of the nodes ``centres``; ``out`` (len(centres), k) in metres.
+
+    The local grid of node i covers the bounding box of its own and its
+    neighbours' positions and return points (plus two cells), capped at
+    ``max_range`` around node i: beyond the returns nothing can be occupied, so
+    a larger grid would only cost time. One buffer serves all nodes.
+    """
+    n_beams = ranges.shape[1]
+    n_virtual = virtual_angles.shape[0]
+    cos_v = np.cos(virtual_angles)
+    sin_v = np.sin(virtual_angles)
+    side = int(math.ceil(2.0 * max_range / resolution)) + 5
+    buffer = np.empty(side * side, dtype=np.float32)
+    t_virtual = max_range / resolution
+    for row in range(centres.shape[0]):
+        i = centres[row]
+        cx = positions[i, 0]
+        cy = positions[i, 1]
+        xmin = cx
+        xmax = cx
+        ymin = cy
+        ymax = cy
+        for k in range(indptr[i], indptr[i + 1] + 1):
+            j = i if k == indptr[i + 1] else indices[k]
+            px = positions[j, 0]
+            py = positions[j, 1]
+            xmin = min(xmin, px)
+            xmax = max(xmax, px)
+            ymin = min(ymin, py)
+            ymax = max(ymax, py)
+            for b in range(n_beams):
+                r = ranges[j, b]
+                if r <= max_range:
+                    ex = px + r * math.cos(angles[j, b])
+                    ey = py + r * math.sin(angles[j, b])
+                    xmin = min(xmin, ex)
+                    xmax = max(xmax, ex)
+                    ymin = min(ymin, ey)
+                    ymax = max(ymax, ey)
+        xmin = max(xmin, cx - max_range) - 2.0 * resolution
+        xmax = min(xmax, cx + max_range) + 2.0 * resolution
+        ymin = max(ymin, cy - max_range) - 2.0 * resolution
+        ymax = min(ymax, cy + max_range) + 2.0 * resolution
+        W = min(int(math.ceil((xmax - xmin) / resolution)), side)
+        H = min(int(math.ceil((ymax - ymin) / resolution)), side)
+        grid = buffer[: H * W].reshape(H, W)
+        grid[:, :] = 0.0
+        for k in range(indptr[i], indptr[i + 1] + 1):
+            j = i if k == indptr[i + 1] else indices[k]
+            su = (positions[j, 0] - xmin) / resolution
+            sv = (positions[j, 1] - ymin) / resolution
+            for b in range(n_beams):
+                r = ranges[j, b]
+                is_hit = r <= max_range
+                if not is_hit and not free_on_no_return:
+                    continue
+                t_end = (r if is_hit else max_range) / resolution
+                a = angles[j, b]
+                _insert_ray(
+                    grid,
+                    su,
+                    sv,
+                    math.cos(a),
+                    math.sin(a),
+                    t_end,
+                    is_hit,
+                    l_occ,
+                    l_free,
+                    l_min,
+                    l_max,
+                )
+        su = (cx - xmin) / resolution
+        sv = (cy - ymin) / resolution
+        for b in range(n_virtual):
+            t = _ray_first_hit(grid, 0.0, su, sv, cos_v[b], sin_v[b], t_virtual)
+            out[row, b] = t * resolution
+
+
+def _logit(p):
+    return math.log(p / (1.0 - p))
+
+
+def fuse_virtual_scans(
+    positions,
+    ranges,
+    angles,
+    centres,
+    indptr,
+    indices,
+    *,
+    free_on_no_return,
+    resolution=0.05,
+    max_range=30.0,
+    n_virtual_beams=360,
+    p_hit=0.7,
+    p_miss=0.4,
+    p_min=0.12,
+    p_max=0.97,
+):
+    """Virtual 360-degree scans of ``centres`` fused from their neighbourhoods.
+
+    Parameters
+    ----------
+    positions : ndarray of shape (n, 2)
+        Node positions in metres.
+    ranges : ndarray of shape (n, k)
+        Ranges of the layer's scans; ``inf`` (or beyond ``max_range``) for a beam
+        without return.
+    angles : ndarray of shape (n, k)
+        Absolute beam angles in radians.
+    centres : ndarray of shape (m,)
+        Nodes to compute a virtual scan for.
+    indptr, indices : ndarray
+        Neighbour lists (CSR) of the layer's graph: node i's neighbours are
+        ``indices[indptr[i]:indptr[i + 1]]``.
+    free_on_no_return : bool
+        Whether a beam without return marks free cells up to ``max_range``
+        (true for a real sensor; false for a virtual scan, whose missing beams
+        mean "unknown", not "free").
+    resolution, max_range : float
+        Cell size of the local grids and maximum range, in metres.
+    n_virtual_beams : int
+        Beams of the virtual scan, evenly spread over 360 degrees from angle 0.
+    p_hit, p_miss, p_min, p_max : float
+        Inverse sensor model (probability of a return cell and of a traversed
+        cell) and clamping bounds of the log-odds grid.
+
+    Returns
+    -------
+    virtual : ndarray of shape (m, n_virtual_beams)
+        Ranges in metres of the beams that hit an occupied cell (log-odds > 0),
+        ``inf`` for the others.
+    """
+    positions = np.ascontiguousarray(positions, dtype=np.float64)
+    ranges = np.ascontiguousarray(ranges, dtype=np.float64)
+    angles = np.ascontiguousarray(np.broadcast_to(angles, ranges.shape), np.float64)
+    centres = np.ascontiguousarray(centres, dtype=np.int64)
+    virtual_angles = 2.0 * np.pi * np.arange(n_virtual_beams) / n_virtual_beams
+    out = np.empty((centres.size, n_virtual_beams), dtype=np.float64)
+    if centres.size:
+        _fuse_nodes(
+            positions,
+            ranges,
+            angles,
+            bool(free_on_no_return),
+            centres,
+            np.ascontiguousarray(indptr, dtype=np.int64),
+            np.ascontiguousarray(indices, dtype=np.int64),
+            float(resolution),
+            float(max_range),
+            _logit(p_hit),
+            _logit(p_miss),
+            _logit(p_min),
+            _logit(p_max),
+            virtual_angles,
+            out,
+        )
+    return out

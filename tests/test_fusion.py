@@ -1,0 +1,176 @@
+"""Confidence-tree fusion (Algorithm 2) and the ConfidenceTreeFuser meta-estimator."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from sklearn.linear_model import LogisticRegression
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from sklearn_gvgplace.fusion import ConfidenceTreeFuser, fuse_confidence_trees
+
+FIG5_PARENTS = [[0, 1, 1, 1, 0, 2, 2, 2], [0, 0, 0]]
+FIG5_LABELS = [[0, 1, 1, 2, 2, 0, 1, 2], [1, 0, 2], [0]]
+FIG5_CONF = [[0.6, 0.5, 0.4, 0.4, 0.6, 0.3, 0.3, 0.3], [0.8, 0.3, 0.9], [0.6]]
+
+
+def test_paper_figure_5_example():
+    fused = fuse_confidence_trees(FIG5_PARENTS, FIG5_LABELS, FIG5_CONF)
+    assert fused.tolist() == [1, 1, 1, 2, 1, 2, 2, 2]
+    confident_top = [*FIG5_CONF[:2], [0.95]]
+    fused = fuse_confidence_trees(FIG5_PARENTS, FIG5_LABELS, confident_top)
+    assert fused.tolist() == [0] * 8
+
+
+def reference_fusion(parents, labels, confidences):
+    """Algorithm 2 written node by node, as in the paper."""
+    L = len(labels)
+    children = [
+        {
+            i: [j for j, p in enumerate(parents[level]) if p == i]
+            for i in range(len(labels[level + 1]))
+        }
+        for level in range(L - 1)
+    ]
+
+    def descendants(level, i):
+        if level == 0:
+            return [i]
+        return [d for c in children[level - 1][i] for d in descendants(level - 1, c)]
+
+    fused = list(labels[0])
+    optimised = [list(confidences[0])]
+    for level in range(1, L):
+        opt = []
+        for i in range(len(labels[level])):
+            kids = children[level - 1][i]
+            mean = np.mean([optimised[level - 1][c] for c in kids]) if kids else -np.inf
+            if mean > confidences[level][i]:
+                opt.append(mean)
+            else:
+                opt.append(confidences[level][i])
+                for d in descendants(level, i):
+                    fused[d] = labels[level][i]
+        optimised.append(opt)
+    return np.array(fused)
+
+
+@st.composite
+def trees(draw, max_layers=4):
+    n_layers = draw(st.integers(1, max_layers))
+    sizes = [draw(st.integers(1, 12))]
+    parents = []
+    for _ in range(n_layers - 1):
+        n_up = draw(st.integers(1, sizes[-1]))
+        # Every upper node has at least one child (as a kept node is its own).
+        par = np.concatenate(
+            [
+                np.arange(n_up),
+                draw(
+                    st.lists(
+                        st.integers(0, n_up - 1),
+                        min_size=sizes[-1] - n_up,
+                        max_size=sizes[-1] - n_up,
+                    )
+                ),
+            ]
+        ).astype(int)
+        perm = draw(st.permutations(range(sizes[-1])))
+        parents.append(par[list(perm)])
+        sizes.append(n_up)
+    labels = [
+        np.array(draw(st.lists(st.integers(0, 3), min_size=n, max_size=n)))
+        for n in sizes
+    ]
+    conf = [
+        np.array(draw(st.lists(st.floats(0, 1), min_size=n, max_size=n))) for n in sizes
+    ]
+    return parents, labels, conf
+
+
+@settings(max_examples=200, deadline=None)
+@given(trees())
+def test_matches_the_node_by_node_algorithm(tree):
+    parents, labels, conf = tree
+    np.testing.assert_array_equal(
+        fuse_confidence_trees(parents, labels, conf),
+        reference_fusion(parents, labels, conf),
+    )
+
+
+@settings(max_examples=100, deadline=None)
+@given(trees())
+def test_output_labels_come_from_an_ancestor_or_self(tree):
+    parents, labels, conf = tree
+    fused, source = fuse_confidence_trees(parents, labels, conf, return_layer=True)
+    ancestor = np.arange(len(labels[0]))
+    candidates = [labels[0][ancestor]]
+    for level in range(1, len(labels)):
+        ancestor = parents[level - 1][ancestor]
+        candidates.append(labels[level][ancestor])
+    candidates = np.array(candidates)
+    np.testing.assert_array_equal(fused, candidates[source, np.arange(fused.size)])
+
+
+@settings(max_examples=50, deadline=None)
+@given(trees(max_layers=1))
+def test_one_layer_returns_the_input(tree):
+    _, labels, conf = tree
+    np.testing.assert_array_equal(fuse_confidence_trees([], labels, conf), labels[0])
+
+
+@settings(max_examples=100, deadline=None)
+@given(trees())
+def test_weak_ancestors_change_nothing(tree):
+    parents, labels, conf = tree
+    # Every ancestor below its children's mean: lower it to 0 minus a margin.
+    weak = [conf[0]] + [np.full(len(c), -1.0) for c in conf[1:]]
+    np.testing.assert_array_equal(
+        fuse_confidence_trees(parents, labels, weak), labels[0]
+    )
+
+
+@settings(max_examples=100, deadline=None)
+@given(trees(), st.data())
+def test_confident_top_node_labels_its_whole_tree(tree, data):
+    parents, labels, conf = tree
+    top = len(labels) - 1
+    root = data.draw(st.integers(0, len(labels[top]) - 1))
+    conf = [c.copy() for c in conf]
+    conf[top][root] = 2.0  # above every confidence below
+    fused = fuse_confidence_trees(parents, labels, conf)
+    ancestor = np.arange(len(labels[0]))
+    for level in range(top):
+        ancestor = parents[level][ancestor]
+    assert np.all(fused[ancestor == root] == labels[top][root])
+
+
+def test_invalid_trees():
+    with pytest.raises(ValueError, match="one array per layer"):
+        fuse_confidence_trees([], FIG5_LABELS, FIG5_CONF)
+    with pytest.raises(ValueError, match="outside layer 1"):
+        fuse_confidence_trees(
+            [[0, 5, 1, 1, 0, 2, 2, 2], [0, 0, 0]], FIG5_LABELS, FIG5_CONF
+        )
+    with pytest.raises(ValueError, match="finite"):
+        fuse_confidence_trees([], [[1]], [[np.nan]])
+
+
+@parametrize_with_checks(
+    [ConfidenceTreeFuser(LogisticRegression(max_iter=200))],
+    expected_failed_checks=lambda est: {
+        "check_classifiers_classes": "y = -1 marks unlabelled rows, not a class."
+    },
+)
+def test_sklearn_compatible(estimator, check):
+    check(estimator)
+
+
+def test_array_input_reduces_to_the_base_estimator():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(60, 4))
+    y = (X[:, 0] > 0).astype(int)
+    base = LogisticRegression().fit(X, y)
+    fuser = ConfidenceTreeFuser(LogisticRegression()).fit(X, y)
+    np.testing.assert_array_equal(fuser.predict(X), base.predict(X))
+    np.testing.assert_allclose(fuser.predict_proba(X), base.predict_proba(X))

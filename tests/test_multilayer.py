@@ -1,0 +1,262 @@
+"""MultiLayerGVGTransformer: layering invariants, fused scans, adjacency (eq. 7)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from sklearn import config_context
+from sklearn.base import clone
+from sklearn.pipeline import Pipeline
+from sklearn.utils.estimator_checks import (
+    check_get_params_invariance,
+    check_no_attributes_set_in_init,
+    check_parameters_default_constructible,
+    check_set_params,
+)
+
+from sklearn_gvgplace import NodeTable, PlaceGraph
+from sklearn_gvgplace.multilayer import (
+    LayeredGraph,
+    MultiLayerGVGTransformer,
+    coarsen_graph,
+    graph_weights,
+)
+from sklearn_gvgplace.raycast import cast_rays
+
+
+@st.composite
+def graphs(draw, max_nodes=25):
+    """Random trees, forests and graphs with loops."""
+    n = draw(st.integers(1, max_nodes))
+    seed = draw(st.integers(0, 2**32 - 1))
+    kind = draw(st.sampled_from(["tree", "forest", "loops"]))
+    rng = np.random.default_rng(seed)
+    edges = set()
+    for v in range(1, n):
+        if kind == "forest" and rng.random() < 0.2:
+            continue
+        edges.add((int(rng.integers(0, v)), v))
+    if kind == "loops":
+        for _ in range(draw(st.integers(0, n))):
+            a, b = sorted(rng.choice(n, 2, replace=True).tolist())
+            if a != b:
+                edges.add((a, b))
+    edges = np.array(sorted(edges), dtype=np.int64).reshape(-1, 2)
+    positions = np.cumsum(rng.uniform(0.3, 0.7, (n, 2)), axis=0)
+    scans = rng.uniform(0.5, 8.0, (n, 180))
+    scans[rng.random((n, 180)) < 0.05] = np.inf
+    return PlaceGraph(
+        positions, edges, scans=scans, headings=rng.uniform(-np.pi, np.pi, n)
+    )
+
+
+@settings(max_examples=60, deadline=None)
+@given(graphs())
+def test_coarsening_invariants(g):
+    n_layers = 4
+    n, edges = g.n_nodes, g.edges
+    for _ in range(n_layers):
+        kept, parent, next_edges = coarsen_graph(n, edges)
+        degree = np.bincount(edges.ravel(), minlength=n)
+        assert kept.size <= n
+        # Every node of degree > 1 is kept; a kept node is its own parent.
+        assert set(np.flatnonzero(degree > 1)) <= set(kept.tolist())
+        np.testing.assert_array_equal(parent[kept], np.arange(kept.size))
+        # A removed node's parent is its neighbour.
+        for v in np.setdiff1d(np.arange(n), kept):
+            nbrs = edges[(edges == v).any(axis=1)].ravel()
+            assert kept[parent[v]] in set(nbrs.tolist()) - {v}
+        # Edges of the next layer are exactly the edges between kept nodes.
+        both = np.isin(edges, kept).all(axis=1)
+        expected = {tuple(sorted(e)) for e in edges[both].tolist()}
+        got = {tuple(sorted(kept[e].tolist())) for e in next_edges}
+        assert got == expected
+        # Every connected component keeps at least one node.
+        n, edges = kept.size, next_edges
+        assert n >= 1
+
+
+@settings(max_examples=25, deadline=None)
+@given(graphs(max_nodes=15), st.integers(1, 4))
+def test_layered_graph_invariants(g, n_layers):
+    X = NodeTable.from_graphs([g])
+    layered = MultiLayerGVGTransformer(n_layers=n_layers).fit_transform(X)
+    sizes = [layer.n_nodes for layer in layered.layers]
+    assert sizes[0] == len(X) == len(layered)
+    assert all(a >= b for a, b in zip(sizes, sizes[1:]))
+    for level, layer in enumerate(layered.layers):
+        anc = layered.ancestors(level)
+        assert anc.shape == (len(X),) and anc.min() >= 0 and anc.max() < layer.n_nodes
+        # The ancestor maps compose: ancestor in l+1 = parent of ancestor in l.
+        if layer.parent is not None:
+            np.testing.assert_array_equal(
+                layer.parent[anc], layered.ancestors(level + 1)
+            )
+            # A kept node's parent is itself (the same layer-1 row).
+            up = layered.layers[level + 1]
+            is_kept = np.isin(layer.node_index, up.node_index)
+            np.testing.assert_array_equal(
+                up.node_index[layer.parent[is_kept]], layer.node_index[is_kept]
+            )
+        S = layer.adjacency
+        assert S.shape == (layer.n_nodes, layer.n_nodes)
+        assert abs(S - S.T).max() == 0 if S.nnz else True
+        assert np.all(S.diagonal() == 0)
+        q = layer.completeness
+        assert np.all((q >= 0) & (q <= 1))
+        feats = layer.features
+        assert np.all(np.isfinite(feats)) and feats.dtype == np.float32
+        if level == 0:
+            np.testing.assert_allclose(q, 0.5)
+            assert feats.shape[1] == 180
+        else:
+            assert feats.shape[1] == 360
+            assert np.all((feats > 0) & (feats <= 30.0))
+            # q counts the beams of r; a node without any return has q = 0 and
+            # max_range everywhere.
+            n_hits = np.isfinite(layer.ranges).sum(axis=1)
+            np.testing.assert_allclose(q, n_hits / 360)
+            empty = n_hits == 0
+            assert np.all(feats[empty] == 30.0)
+            # r-hat equals r wherever r has a return.
+            hit = np.isfinite(layer.ranges)
+            np.testing.assert_allclose(feats[hit], layer.ranges[hit], rtol=1e-5)
+
+
+@settings(max_examples=40, deadline=None)
+@given(graphs(max_nodes=12), st.floats(0, 2), st.floats(0, 2))
+def test_adjacency_equals_eq7(g, alpha, beta):
+    X = NodeTable.from_graphs([g])
+    layer = (
+        MultiLayerGVGTransformer(n_layers=1, alpha=alpha, beta=beta)
+        .fit_transform(X)
+        .layers[0]
+    )
+    S = layer.adjacency.toarray()
+    expected = np.zeros_like(S)
+    x = np.minimum(g.scans, 30.0) / 30.0
+    for i, j in g.edges:
+        d = max(np.linalg.norm(g.positions[i] - g.positions[j]), 0.05)
+        dx = max(np.sum((x[i] - x[j]) ** 2), 1e-2)
+        expected[i, j] = expected[j, i] = alpha / d + beta / dx
+    np.testing.assert_allclose(S, expected, rtol=1e-6)
+
+
+def test_graph_weights_guards_identical_nodes():
+    S = graph_weights(2, [[0, 1]], np.zeros((2, 2)), np.ones((2, 5)))
+    assert np.isfinite(S.toarray()).all()
+    np.testing.assert_allclose(S[0, 1], (2 / 3) / 0.05 + (1 / 3) / 1e-2)
+
+
+def test_paper_figure_2():
+    # v1 joined to v2, v5 and v6; v2 to v3 and v4; v6 to v7 and v8 (0-based).
+    edges = [[0, 1], [0, 4], [0, 5], [1, 2], [1, 3], [5, 6], [5, 7]]
+    rng = np.random.default_rng(0)
+    g = PlaceGraph(rng.uniform(0, 5, (8, 2)), edges, scans=rng.uniform(1, 5, (8, 180)))
+    layered = MultiLayerGVGTransformer(n_layers=3).fit_transform(
+        NodeTable.from_graphs([g])
+    )
+    l2, l3 = layered.layers[1], layered.layers[2]
+    assert l2.node_index.tolist() == [0, 1, 5]  # {v1, v2, v6}
+    # Tree children: v1 <- (v1, v5), v2 <- (v2, v3, v4), v6 <- (v6, v7, v8).
+    assert layered.layers[0].parent.tolist() == [0, 1, 1, 1, 0, 2, 2, 2]
+    assert l3.node_index.tolist() == [0]  # {v1}
+    assert l2.parent.tolist() == [0, 0, 0]
+
+
+def rectangle_room(width=8.0, height=5.0, res=0.05, wall=3):
+    h, w = int(height / res) + 2 * wall, int(width / res) + 2 * wall
+    occ = np.zeros((h, w), dtype=bool)
+    occ[:wall], occ[-wall:], occ[:, :wall], occ[:, -wall:] = True, True, True, True
+    origin = (-wall * res, -wall * res)
+    return occ, origin
+
+
+def analytic_rectangle_ranges(p, angles, width, height):
+    c, s = np.cos(angles), np.sin(angles)
+    with np.errstate(divide="ignore"):
+        tx = np.where(c > 0, (width - p[0]) / c, np.where(c < 0, -p[0] / c, np.inf))
+        ty = np.where(s > 0, (height - p[1]) / s, np.where(s < 0, -p[1] / s, np.inf))
+    return np.minimum(tx, ty)
+
+
+def test_fused_scan_matches_rectangular_room():
+    occ, origin = rectangle_room()
+    positions = np.array([[2.0, 2.5], [4.0, 2.5], [6.0, 2.5]])
+    headings = np.array([np.pi, np.pi / 2, 0.0])  # facing different ways
+    beams = np.deg2rad(np.arange(180) - 89.5)
+    ranges = cast_rays(occ, 0.05, origin, positions, headings[:, None] + beams, 30.0)
+    g = PlaceGraph(positions, [[0, 1], [1, 2]], headings=headings, scans=ranges)
+    layered = MultiLayerGVGTransformer(n_layers=2).fit_transform(
+        NodeTable.from_graphs([g])
+    )
+    mid = layered.layers[1]
+    assert mid.node_index.tolist() == [1]
+    assert mid.completeness[0] > 0.5
+    r = mid.ranges[0]
+    hit = np.isfinite(r)
+    expected = analytic_rectangle_ranges(
+        positions[1], np.deg2rad(np.arange(360))[hit], 8.0, 5.0
+    )
+    np.testing.assert_allclose(r[hit], expected, atol=2 * 0.05 * np.sqrt(2))
+
+
+def test_single_node_and_edgeless_maps():
+    rng = np.random.default_rng(1)
+    lone = PlaceGraph([[0.0, 0.0]], [], scans=rng.uniform(1, 3, (1, 180)), name="a")
+    free = PlaceGraph(
+        rng.uniform(0, 9, (3, 2)), [], scans=rng.uniform(1, 3, (3, 180)), name="b"
+    )
+    layered = MultiLayerGVGTransformer(n_layers=3).fit_transform(
+        NodeTable.from_graphs([lone, free])
+    )
+    assert [layer.n_nodes for layer in layered.layers] == [4, 4, 4]
+    np.testing.assert_array_equal(layered.ancestors(2), np.arange(4))
+
+
+def test_rows_in_any_order_keep_alignment():
+    rng = np.random.default_rng(2)
+    maps = [
+        PlaceGraph(
+            np.cumsum(rng.uniform(0.3, 0.6, (6, 2)), 0),
+            [[k, k + 1] for k in range(5)],
+            scans=rng.uniform(1, 3, (6, 180)),
+            labels=rng.integers(1, 4, 6),
+            name=f"m{k}",
+        )
+        for k in range(2)
+    ]
+    X = NodeTable.from_graphs(maps)
+    perm = rng.permutation(len(X))
+    Xp = X[perm]
+    trans = MultiLayerGVGTransformer(n_layers=3)
+    ref, got = trans.fit_transform(X), trans.fit_transform(Xp)
+    np.testing.assert_array_equal(got.features(0), ref.features(0)[perm])
+    for level in range(3):
+        # The ancestor of every row is the same layer-1 node, whatever the order.
+        a_ref = ref.layers[level].node_index[ref.ancestors(level)][perm]
+        a_got = perm[got.layers[level].node_index[got.ancestors(level)]]
+        np.testing.assert_array_equal(a_got, a_ref)
+    np.testing.assert_array_equal(got.layer_labels(Xp.labels, 0), Xp.labels)
+
+
+def test_bad_input_and_api():
+    with pytest.raises(ValueError, match="expects a NodeTable"):
+        MultiLayerGVGTransformer().fit(np.ones((3, 180)))
+    g = PlaceGraph([[0, 0]], [], scans=np.ones((1, 180)))
+    with pytest.raises(ValueError, match="n_layers"):
+        MultiLayerGVGTransformer(n_layers=0).fit(NodeTable.from_graphs([g]))
+    trans = MultiLayerGVGTransformer(n_layers=2, n_jobs=2)
+    assert clone(trans).get_params() == trans.get_params()
+    name = type(trans).__name__
+    check_parameters_default_constructible(name, trans)
+    check_no_attributes_set_in_init(name, trans)
+    check_get_params_invariance(name, trans)
+    check_set_params(name, trans)
+    # The output is no array: set_output is not offered and a global pandas
+    # output configuration leaves it alone.
+    assert not hasattr(trans, "set_output")
+    with config_context(transform_output="pandas"):
+        out = Pipeline([("gvg", trans)]).fit_transform(NodeTable.from_graphs([g]))
+    assert isinstance(out, LayeredGraph)
+    assert trans.__sklearn_tags__().requires_fit is False
