@@ -1,0 +1,257 @@
+"""Building layouts ("styles") of the synthetic office buildings.
+
+Private helpers of :func:`sklearn_gvgplace.datasets.make_office_building`. Each
+style draws a footprint, a corridor network and the blocks between them, and
+fills the blocks with rooms (``_floorplan.fill_strip``). Lengths along the
+corridors scale with ``scale``; depths of the room strips shrink less, so
+that small buildings still have rooms of plausible sizes.
+"""
+
+from ._floorplan import (
+    MIX_END,
+    MIX_LABS,
+    MIX_OFFICES,
+    MIX_SERVICE,
+    FloorPlan,
+    fill_strip,
+)
+
+
+def _dims(scale):
+    """(length factor, depth factor) for a ``scale``."""
+    return scale, min(1.0, max(0.6, scale))
+
+
+def _end_block(plan, rect, door_side, rng):
+    """A single large room closing a wing at the end of its corridor."""
+    fill_strip(plan, rect, door_side, MIX_END, rng, single=True)
+
+
+def _wing_ends(rng, L, s):
+    """Lengths (m) of the end rooms of a wing; 0 = the corridor runs to the wall."""
+    ends = []
+    for _ in range(2):
+        ends.append(rng.uniform(4.5, 8.0) * max(s, 0.7) if rng.random() < 0.55 else 0.0)
+    if sum(ends) > 0.4 * L:
+        ends = [e * 0.4 * L / sum(ends) for e in ends]
+    return ends
+
+
+def corridor_style(plan, rng, scale):
+    """A straight corridor with rooms on both sides and dead-end branches."""
+    s, d = _dims(scale)
+    L = max(14.0, rng.uniform(30.0, 62.0) * s)
+    cw = rng.uniform(1.6, 2.8)
+    dN, dS = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
+    H = dS + cw + dN
+    eL, eR = _wing_ends(rng, L, s)
+    plan.footprint = [plan.rect(0, 0, L, H)]
+    plan.size = (plan.snap(L), plan.snap(H))
+    plan.add("corridor", plan.rect(eL, dS, L - eR, dS + cw))
+    # Dead-end branches through one of the room strips.
+    span = L - eR - eL
+    n_branch = int(rng.integers(0, 3)) if span > 30 else int(rng.random() < 0.5)
+    if span < 16.0:
+        n_branch = 0
+    cuts = {"N": [], "S": []}
+    xs = sorted(rng.uniform(eL + 6.0, L - eR - 8.2, size=n_branch)) if n_branch else []
+    last = -1e9
+    for x in xs:
+        if x - last < 7.0:
+            continue
+        last = x
+        side = "N" if rng.random() < 0.5 else "S"
+        bw = rng.uniform(1.5, 2.2)
+        depth = dN if side == "N" else dS
+        short = rng.uniform(2.8, 4.5) if rng.random() < 0.5 and depth > 5.5 else 0.0
+        if side == "N":
+            plan.add("corridor", plan.rect(x, dS, x + bw, H - short))
+            if short:
+                plan.add("printer", plan.rect(x, H - short, x + bw, H), "S")
+        else:
+            plan.add("corridor", plan.rect(x, short, x + bw, dS + cw))
+            if short:
+                plan.add("printer", plan.rect(x, 0, x + bw, short), "N")
+        cuts[side].append((x, x + bw))
+    for side, (y0, y1) in (("N", (dS + cw, H)), ("S", (0.0, dS))):
+        door = "S" if side == "N" else "N"
+        x = eL
+        for b0, b1 in cuts[side] + [(L - eR, None)]:
+            fill_strip(plan, plan.rect(x, y0, b0, y1), door, MIX_OFFICES, rng)
+            x = b1
+    if eL:
+        _end_block(plan, plan.rect(0, 0, eL, H), "E", rng)
+    if eR:
+        _end_block(plan, plan.rect(L - eR, 0, L, H), "W", rng)
+
+
+def loop_style(plan, rng, scale):
+    """A corridor loop around a core of service and meeting rooms (Intel-lab like)."""
+    s, d = _dims(scale)
+    L = max(18.0, rng.uniform(30.0, 50.0) * s)
+    H = max(16.0, rng.uniform(21.0, 28.0) * d * (0.5 + 0.5 * s))
+    cw = rng.uniform(1.6, 2.6)
+    dO = rng.uniform(4.5, 6.5) * d
+    core_h = H - 2 * dO - 2 * cw
+    if core_h < 5.0:
+        dO = (H - 2 * cw - 5.0) / 2
+        core_h = 5.0
+    plan.footprint = [plan.rect(0, 0, L, H)]
+    plan.size = (plan.snap(L), plan.snap(H))
+    a0, a1 = dO, L - dO  # outer edges of the ring
+    b0, b1 = dO, H - dO
+    plan.add("corridor", plan.rect(a0, b0, a1, b0 + cw))
+    plan.add("corridor", plan.rect(a0, b1 - cw, a1, b1))
+    plan.add("corridor", plan.rect(a0, b0, a0 + cw, b1))
+    plan.add("corridor", plan.rect(a1 - cw, b0, a1, b1))
+    # Outer rooms: bottom and top strips across the full length, side strips
+    # between them.
+    corner = dict(min_first=dO + 2.0, min_last=dO + 2.0)
+    fill_strip(plan, plan.rect(0, 0, L, dO), "N", MIX_OFFICES, rng, **corner)
+    fill_strip(plan, plan.rect(0, H - dO, L, H), "S", MIX_OFFICES, rng, **corner)
+    fill_strip(plan, plan.rect(0, dO, dO, H - dO), "E", MIX_OFFICES, rng)
+    fill_strip(plan, plan.rect(L - dO, dO, L, H - dO), "W", MIX_OFFICES, rng)
+    # The core, cut by a cross corridor when it is long.
+    c0, c1 = a0 + cw, a1 - cw
+    y0, y1 = b0 + cw, b1 - cw
+    pieces = [(c0, c1)]
+    if c1 - c0 > 20.0 and rng.random() < 0.7:
+        xw = rng.uniform(1.6, 2.4)
+        xc = rng.uniform(c0 + 0.35 * (c1 - c0), c0 + 0.65 * (c1 - c0) - xw)
+        plan.add("corridor", plan.rect(xc, b0, xc + xw, b1))
+        pieces = [(c0, xc), (xc + xw, c1)]
+    for p0, p1 in pieces:
+        if core_h >= 10.0:
+            ym = y0 + core_h * rng.uniform(0.4, 0.6)
+            fill_strip(plan, plan.rect(p0, y0, p1, ym), "S", MIX_SERVICE, rng)
+            fill_strip(plan, plan.rect(p0, ym, p1, y1), "N", MIX_SERVICE, rng)
+        else:
+            fill_strip(
+                plan,
+                plan.rect(p0, y0, p1, y1),
+                "SN"[int(rng.integers(0, 2))],
+                MIX_SERVICE,
+                rng,
+            )
+
+
+def l_style(plan, rng, scale):
+    """Two wings at a right angle; their corridors meet at the corner."""
+    s, d = _dims(scale)
+    cwA, cwB = rng.uniform(1.6, 2.6), rng.uniform(1.6, 2.6)
+    dAS, dAN = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
+    dBW, dBE = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
+    WA = dAS + cwA + dAN
+    WB = dBW + cwB + dBE
+    LA = max(WB + 8.0, rng.uniform(28.0, 45.0) * s)
+    LB = max(6.0, rng.uniform(12.0, 25.0) * s)
+    eA = rng.uniform(4.5, 8.0) * max(s, 0.7) if rng.random() < 0.5 else 0.0
+    eB = rng.uniform(3.5, 6.0) * max(s, 0.7) if rng.random() < 0.5 else 0.0
+    top = WA + LB
+    xW = LA - WB  # west edge of wing B
+    xB0, xB1 = xW + dBW, xW + dBW + cwB
+    plan.footprint = [plan.rect(0, 0, LA, WA), plan.rect(xW, 0, LA, top)]
+    plan.size = (plan.snap(LA), plan.snap(top))
+    plan.add("corridor", plan.rect(eA, dAS, xB1, dAS + cwA))
+    plan.add("corridor", plan.rect(xB0, dAS, xB1, top - eB))
+    fill_strip(plan, plan.rect(eA, 0, xB1, dAS), "N", MIX_OFFICES, rng)
+    fill_strip(plan, plan.rect(eA, dAS + cwA, xW, WA), "S", MIX_OFFICES, rng)
+    fill_strip(plan, plan.rect(xW, dAS + cwA, xB0, top - eB), "E", MIX_OFFICES, rng)
+    fill_strip(
+        plan,
+        plan.rect(xB1, 0, LA, top - eB),
+        "W",
+        MIX_OFFICES,
+        rng,
+        min_first=dAS + 2.0,
+    )
+    if eA:
+        _end_block(plan, plan.rect(0, 0, eA, WA), "E", rng)
+    if eB:
+        _end_block(plan, plan.rect(xW, top - eB, LA, top), "S", rng)
+
+
+def t_style(plan, rng, scale):
+    """A main wing with a perpendicular wing from its middle (a T junction)."""
+    s, d = _dims(scale)
+    cwA, cwB = rng.uniform(1.8, 2.8), rng.uniform(1.6, 2.4)
+    dAS, dAN = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
+    dBW, dBE = rng.uniform(4.5, 7.0) * d, rng.uniform(4.5, 7.0) * d
+    WA = dAS + cwA + dAN
+    WB = dBW + cwB + dBE
+    LA = max(WB + 12.0, rng.uniform(34.0, 55.0) * s)
+    LB = max(6.0, rng.uniform(12.0, 24.0) * s)
+    eL, eR = _wing_ends(rng, LA - WB, s)
+    eB = rng.uniform(3.5, 6.0) * max(s, 0.7) if rng.random() < 0.5 else 0.0
+    lo, hi = eL + 3.0, LA - eR - 3.0 - WB
+    xs = lo + rng.random() * max(hi - lo, 0.0)
+    top = WA + LB
+    xB0, xB1 = xs + dBW, xs + dBW + cwB
+    plan.footprint = [plan.rect(0, 0, LA, WA), plan.rect(xs, 0, xs + WB, top)]
+    plan.size = (plan.snap(LA), plan.snap(top))
+    plan.add("corridor", plan.rect(eL, dAS, LA - eR, dAS + cwA))
+    plan.add("corridor", plan.rect(xB0, dAS, xB1, top - eB))
+    fill_strip(plan, plan.rect(eL, 0, LA - eR, dAS), "N", MIX_OFFICES, rng)
+    fill_strip(plan, plan.rect(eL, dAS + cwA, xs, WA), "S", MIX_OFFICES, rng)
+    fill_strip(plan, plan.rect(xs + WB, dAS + cwA, LA - eR, WA), "S", MIX_OFFICES, rng)
+    fill_strip(plan, plan.rect(xs, dAS + cwA, xB0, top - eB), "E", MIX_OFFICES, rng)
+    fill_strip(
+        plan, plan.rect(xB1, dAS + cwA, xs + WB, top - eB), "W", MIX_OFFICES, rng
+    )
+    if eL:
+        _end_block(plan, plan.rect(0, 0, eL, WA), "E", rng)
+    if eR:
+        _end_block(plan, plan.rect(LA - eR, 0, LA, WA), "W", rng)
+    if eB:
+        _end_block(plan, plan.rect(xs, top - eB, xs + WB, top), "S", rng)
+
+
+def open_lab_style(plan, rng, scale):
+    """Large labs and open lab space between two corridors joined into a loop."""
+    s, d = _dims(scale)
+    L = max(18.0, rng.uniform(30.0, 50.0) * s)
+    dS = rng.uniform(4.5, 6.5) * d
+    cw = rng.uniform(2.0, 3.0)
+    dL = rng.uniform(8.0, 12.0) * d
+    cw2 = rng.uniform(1.6, 2.4)
+    dN = rng.uniform(4.5, 6.5) * d
+    H = dS + cw + dL + cw2 + dN
+    plan.footprint = [plan.rect(0, 0, L, H)]
+    plan.size = (plan.snap(L), plan.snap(H))
+    yl0, yl1 = dS + cw, dS + cw + dL
+    cx = rng.uniform(1.8, 2.4)
+    # Both corridors run from the west wall (dead ends) to the east cross corridor.
+    plan.add("corridor", plan.rect(0, dS, L, dS + cw))
+    plan.add("corridor", plan.rect(0, yl1, L, yl1 + cw2))
+    plan.add("corridor", plan.rect(L - cx, dS, L, yl1 + cw2))
+    pieces = [(0.0, L - cx)]
+    if L > 30.0 and rng.random() < 0.7:
+        mw = rng.uniform(1.8, 2.4)
+        xm = rng.uniform(0.35 * L, 0.6 * L)
+        plan.add("corridor", plan.rect(xm, dS, xm + mw, yl1 + cw2))
+        pieces = [(0.0, xm), (xm + mw, L - cx)]
+    fill_strip(plan, plan.rect(0, 0, L, dS), "N", MIX_OFFICES, rng)
+    for p0, p1 in pieces:
+        fill_strip(
+            plan,
+            plan.rect(p0, yl0, p1, yl1),
+            "SN"[int(rng.integers(0, 2))],
+            MIX_LABS,
+            rng,
+        )
+    fill_strip(plan, plan.rect(0, yl1 + cw2, L, H), "S", MIX_OFFICES, rng)
+
+
+STYLES = {
+    "corridor": corridor_style,
+    "loop": loop_style,
+    "L": l_style,
+    "T": t_style,
+    "open_lab": open_lab_style,
+}
+
+
+def make_plan(style, rng, scale, resolution):
+    plan = FloorPlan(resolution=resolution, size=(0, 0), footprint=[], style=style)
+    STYLES[style](plan, rng, scale)
+    return plan

@@ -1,0 +1,414 @@
+"""Synthetic office buildings: floor plans, GVGs and simulated laser scans.
+
+The embedded default data of the package: the demo, the tests and the
+benchmarks run on buildings made here. A building is drawn as a floor plan
+(corridors, rooms, doors, furniture), rasterised to an occupancy grid and a
+label raster of the paper's three classes, and turned into a place graph: the
+generalized Voronoi graph of the grid with a simulated 180-degree laser scan
+at every node.
+"""
+
+import numbers
+import warnings
+
+import numpy as np
+from scipy.spatial import cKDTree
+from sklearn.utils import check_random_state
+from sklearn.utils._param_validation import Interval, StrOptions, validate_params
+
+from .._graph import PAPER_CLASS_NAMES, OccupancyGrid, PlaceGraph
+from ._floorplan import (
+    CORRIDOR,
+    ensure_classes,
+    finish,
+    place_doors,
+    rasterise,
+    set_walls,
+    wall_noise,
+)
+from ._floorplan import draw_shapes as _draw_shapes
+from ._furniture import furnish
+from ._layouts import make_plan
+
+__all__ = ["BUILDING_STYLES", "make_buildings", "make_office_building"]
+
+#: The layouts :func:`make_office_building` draws, in the order
+#: :func:`make_buildings` cycles through them.
+BUILDING_STYLES = ("corridor", "loop", "L", "T", "open_lab")
+
+_SEED_MAX = np.iinfo(np.int32).max
+
+
+def _keepouts(plan, k, res):
+    """Rectangles (m) of space ``k`` that furniture must leave free."""
+    s = plan.spaces[k]
+    out = []
+    for d in plan.doors:
+        if k not in (d.a, d.b):
+            continue
+        side = d.side_of(k)
+        reach = 1.0
+        pad = 0.3
+        f = d.fixed * res
+        lo, hi = d.lo * res - pad, d.hi * res + pad
+        if side == "W":
+            out.append((f, lo, f + reach, hi))
+        elif side == "E":
+            out.append((f - reach, lo, f, hi))
+        elif side == "S":
+            out.append((lo, f, hi, f + reach))
+        else:
+            out.append((lo, f - reach, hi, f))
+    if s.label == CORRIDOR:
+        # Junctions, and the mouths of alcoves and lounges, stay clear.
+        grow = 1.2 if s.kind == "corridor" else 0.5
+        a = s.rect
+        for m, t in enumerate(plan.spaces):
+            if m == k or t.label != CORRIDOR:
+                continue
+            b = t.rect
+            o = (max(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), min(a[3], b[3]))
+            if o[0] < o[2] and o[1] < o[3]:
+                out.append(
+                    (
+                        o[0] * res - grow,
+                        o[1] * res - grow,
+                        o[2] * res + grow,
+                        o[3] * res + grow,
+                    )
+                )
+    return out
+
+
+def _furniture(plan, rng, clutter):
+    res = plan.resolution
+    shapes = []
+    for k, s in enumerate(plan.spaces):
+        if s.solid:
+            continue
+        i0, j0, i1, j1 = s.interior()
+        box = (i0 * res, j0 * res, i1 * res, j1 * res)
+        if box[2] - box[0] <= 0.5 or box[3] - box[1] <= 0.5:
+            continue
+        door_sides = [d.side_of(k) for d in plan.doors if k in (d.a, d.b)]
+        width = min(box[2] - box[0], box[3] - box[1])
+        shapes += furnish(
+            s.kind,
+            box,
+            _keepouts(plan, k, res),
+            door_sides,
+            rng,
+            res,
+            s.area(res),
+            width,
+        )
+    if clutter < 1.0 and shapes:
+        keep = rng.random(len(shapes)) < clutter
+        shapes = [sh for sh, kept in zip(shapes, keep) if kept]
+    return shapes
+
+
+def _generate(style, rng, *, scale, resolution, clutter, noise):
+    """Floor plan, occupancy grid, label raster and room raster of a building."""
+    plan = make_plan(style, rng, scale, resolution)
+    ensure_classes(plan, rng)
+    plan.exterior_wall = max(2, plan.snap(rng.uniform(0.2, 0.3)))
+    set_walls(plan, rng)
+    place_doors(plan, rng)
+    margin = max(2, plan.snap(1.0))
+    raster = rasterise(plan, margin)
+    # Noise first: bumps belong to the walls, not to the furniture (they would
+    # close the gaps between stair steps and stall partitions).
+    wall_noise(raster, rng, noise, resolution)
+    if clutter > 0:
+        plan.furniture = _furniture(plan, rng, clutter)
+        _draw_shapes(raster, plan.furniture, resolution)
+    data, labels, rooms = finish(raster)
+    origin = (-margin * resolution, -margin * resolution, 0.0)
+    grid = OccupancyGrid(data, resolution, origin)
+    return plan, grid, labels, rooms, raster
+
+
+def _clear_specks_at_nodes(grid, labels, raster, positions, radius=0.3):
+    """Remove the noise specks within ``radius`` metres of a GVG node.
+
+    The GVG extraction ignores specks, so a node can land next to (or on) one;
+    a robot standing there would have cleared it from its map. The GVG does
+    not change: the extraction drops these specks anyway.
+    """
+    if raster.specks is None or not raster.specks.any() or len(positions) == 0:
+        return grid, labels
+    rows, cols = np.nonzero(raster.specks)
+    xy = grid.cell_to_world(rows, cols)
+    dist, _ = cKDTree(positions).query(xy, distance_upper_bound=radius)
+    near = np.isfinite(dist)
+    if not near.any():
+        return grid, labels
+    data = grid.data.copy()
+    data[rows[near], cols[near]] = 0
+    labels = labels.copy()
+    labels[rows[near], cols[near]] = raster.labels[rows[near], cols[near]]
+    return OccupancyGrid(data, grid.resolution, grid.origin), labels
+
+
+@validate_params(
+    {
+        "style": [StrOptions(set(BUILDING_STYLES)), None],
+        "scale": [Interval(numbers.Real, 0.2, 3.0, closed="both")],
+        "resolution": [Interval(numbers.Real, 0.02, 0.2, closed="both")],
+        "n_beams": [Interval(numbers.Integral, 1, None, closed="left")],
+        "max_range": [Interval(numbers.Real, 0, None, closed="neither")],
+        "noise_std": [Interval(numbers.Real, 0, None, closed="left")],
+        "clutter": [Interval(numbers.Real, 0, 1, closed="both")],
+        "wall_noise": [Interval(numbers.Real, 0, None, closed="left")],
+        "gvg_params": [dict, None],
+        "random_state": ["random_state"],
+        "name": [str, None],
+    },
+    prefer_skip_nested_validation=True,
+)
+def make_office_building(
+    style=None,
+    *,
+    scale=1.0,
+    resolution=0.05,
+    n_beams=180,
+    max_range=30.0,
+    noise_std=0.01,
+    clutter=1.0,
+    wall_noise=1.0,
+    gvg_params=None,
+    random_state=None,
+    name=None,
+):
+    """Make a synthetic office building: its GVG with simulated laser scans.
+
+    The building is a floor plan of corridors and rooms in one of several
+    layouts, rasterised to an occupancy grid (0.05 m cells by default) and a
+    label raster of the paper's three classes:
+
+    * 1, rooms for few people: single offices (about 9-20 m^2), double offices
+      (20-30 m^2), kitchens, bathrooms with stalls, printer rooms, stairwells
+      (the steps show as a pattern of thin lines) and elevator lobbies;
+    * 2, space for groups: meeting rooms (20-100 m^2, a table and chairs) and
+      labs (50-200 m^2, benches along the walls, islands or desk pods);
+    * 3, corridors (1.5-3 m wide) with junctions, dead ends, loops, alcoves
+      and lounges.
+
+    Walls are 0.1-0.3 m thick, doors 0.8-1.2 m wide (labs have double doors,
+    open labs a wide opening). Furniture (desks, tables, chairs, cabinets,
+    benches, pillars) and wall noise (small bumps along the walls, specks) make
+    what a laser sees of a room depend on more than its size: room sizes of
+    classes 1 and 2 overlap, large rooms are cluttered, corridors have alcoves
+    and can be wider than an office. Every room has a door to a corridor or to
+    a room that has one; every style has rooms of all three classes.
+
+    The generalized Voronoi graph (GVG) of the grid is extracted with
+    :func:`sklearn_gvgplace.gvg.extract_gvg` (each node takes the class of its
+    cell in the label raster, with a fallback for nodes in doorways) and a
+    scan is simulated at every node with
+    :func:`sklearn_gvgplace.raycast.simulate_scans`, facing a neighbour.
+
+    Parameters
+    ----------
+    style : {"corridor", "loop", "L", "T", "open_lab"} or None, default=None
+        The layout. ``"corridor"``: a straight corridor with rooms on both
+        sides and dead-end branches; ``"loop"``: a corridor loop around a core
+        of service and meeting rooms (like the Intel lab); ``"L"`` and
+        ``"T"``: two wings whose corridors meet at a corner or a T junction;
+        ``"open_lab"``: large labs and open lab space between two corridors
+        joined into loops. None picks one with ``random_state``.
+    scale : float, default=1.0
+        Size of the building, in [0.2, 3]. At 1 the footprint spans about
+        30 m x 11 m (a narrow corridor wing) to 62 m x 45 m (the bounding box
+        of an L or a T), 400-1,400 m^2, and the GVG has about 400 to 1,500
+        nodes; lengths along the corridors scale with ``scale``, the depths of
+        the room rows less (room sizes stay plausible), so 0.5 gives roughly a
+        quarter to a third of the nodes (quick demos and tests) and 1.3 reaches
+        80 m.
+    resolution : float, default=0.05
+        Cell size of the grid in metres, in [0.02, 0.2].
+    n_beams : int, default=180
+        Number of beams of the simulated scans (over 180 degrees).
+    max_range : float, default=30.0
+        Sensor range in metres; beams without a return are ``inf``.
+    noise_std : float, default=0.01
+        Standard deviation in metres of the Gaussian range noise.
+    clutter : float, default=1.0
+        Fraction of the furniture that is drawn, in [0, 1] (each piece is kept
+        with this probability); 0 gives empty rooms.
+    wall_noise : float, default=1.0
+        Amount of wall-edge jitter and specks (0 disables them).
+    gvg_params : dict, default=None
+        Extra keyword arguments of :func:`~sklearn_gvgplace.gvg.extract_gvg`
+        (``min_clearance``, ``node_spacing``, ...).
+    random_state : int, RandomState instance or None, default=None
+        Seeds the style (when None), the floor plan, the furniture, the noise,
+        the headings and the scan noise. The same int gives the same building.
+    name : str, default=None
+        Name of the map; defaults to ``"office-<style>"``.
+
+    Returns
+    -------
+    graph : PlaceGraph
+        The building's GVG: ``positions`` and ``edges`` of the nodes,
+        ``labels`` (1, 2, 3, or -1 for a node with no class nearby),
+        ``headings`` and ``scans`` (n_nodes, n_beams), ``grid`` (an
+        :class:`~sklearn_gvgplace.OccupancyGrid`: 0 free, 100 occupied, -1
+        unknown outside the building and in free pockets cut off by
+        furniture), ``label_raster`` (the class of every cell, 0 for walls,
+        furniture, doorways and outside) and the node attributes
+        ``"clearance"`` (metres, from the GVG), ``"category"`` (the room kind
+        of the node's cell: ``"office"``, ``"lab"``, ``"corridor"``, ...,
+        ``"doorway"`` or ``"none"``) and ``"room"`` (index of the room in the
+        floor plan, -1 for none).
+
+    See Also
+    --------
+    make_buildings : A varied set of buildings with distinct names.
+    sklearn_gvgplace.gvg.extract_gvg : The GVG of any occupancy grid.
+    sklearn_gvgplace.raycast.simulate_scans : Laser scans on any grid.
+
+    Examples
+    --------
+    >>> from sklearn_gvgplace.datasets import make_office_building
+    >>> g = make_office_building("corridor", scale=0.4, random_state=0)
+    >>> g.name, g.scans.shape[1], g.grid.resolution
+    ('office-corridor', 180, 0.05)
+    >>> sorted(set(g.labels.tolist()) - {-1})
+    [1, 2, 3]
+    >>> bool((g.label_raster[g.grid.occupied] == 0).all())
+    True
+    """
+    from ..gvg import extract_gvg
+    from ..raycast import simulate_scans
+
+    rs = check_random_state(random_state)
+    if style is None:
+        style = BUILDING_STYLES[rs.randint(len(BUILDING_STYLES))]
+    plan_seed, scan_seed = rs.randint(_SEED_MAX, size=2)
+    name = f"office-{style}" if name is None else name
+    plan, grid, labels, rooms, raster = _generate(
+        style,
+        np.random.default_rng(plan_seed),
+        scale=scale,
+        resolution=resolution,
+        clutter=clutter,
+        noise=wall_noise,
+    )
+    params = dict(gvg_params or {})
+    for key in ("labels", "name", "class_names", "resolution", "origin"):
+        if key in params:
+            raise ValueError(
+                f"make_office_building: gvg_params may not set {key!r}; it is "
+                "given by the building."
+            )
+    graph = extract_gvg(
+        grid,
+        labels=labels,
+        name=name,
+        class_names=dict(PAPER_CLASS_NAMES),
+        **params,
+    )
+    grid, labels = _clear_specks_at_nodes(grid, labels, raster, graph.positions)
+    rows, cols = grid.world_to_cell(graph.positions)
+    room = rooms[rows, cols]
+    kinds = np.array([s.kind for s in plan.spaces] + ["none"], dtype=object)
+    category = kinds[np.where(room >= 0, room, len(plan.spaces))]
+    category[(room < 0) & raster.door_zone[rows, cols]] = "doorway"
+    node_attrs = dict(graph.node_attrs)
+    node_attrs["category"] = category.astype(str)
+    node_attrs["room"] = room
+    graph = PlaceGraph(
+        graph.positions,
+        graph.edges,
+        labels=graph.labels,
+        class_names=graph.class_names,
+        grid=grid,
+        label_raster=labels,
+        name=name,
+        node_attrs=node_attrs,
+        max_range=max_range,
+    )
+    return simulate_scans(
+        graph,
+        n_beams=n_beams,
+        max_range=max_range,
+        noise_std=noise_std,
+        random_state=int(scan_seed),
+    )
+
+
+def make_buildings(n_buildings=6, *, scale=1.0, random_state=0, **kwargs):
+    """Make a varied set of synthetic office buildings with distinct names.
+
+    Building ``i`` has style ``BUILDING_STYLES[i % 5]`` (a straight corridor,
+    a loop, an L, a T, open labs, then again) and is named
+    ``"office-<i>-<style>"``; each gets its own seed drawn from
+    ``random_state``. Every style is drawn so that it holds nodes of all
+    three classes; should a building lack one all the same, a
+    :class:`UserWarning` names the building and the class.
+
+    Parameters
+    ----------
+    n_buildings : int, default=6
+        Number of buildings (the paper uses six maps).
+    scale : float, default=1.0
+        Size of the buildings (see :func:`make_office_building`).
+    random_state : int, RandomState instance or None, default=0
+        Seeds the buildings; the default gives the same set every time.
+    **kwargs : dict
+        Further keyword arguments of :func:`make_office_building`
+        (``resolution``, ``noise_std``, ``clutter``, ...); not ``style``,
+        ``name`` or ``random_state``.
+
+    Returns
+    -------
+    graphs : list of PlaceGraph
+        The buildings, ready for :meth:`NodeTable.from_graphs
+        <sklearn_gvgplace.NodeTable.from_graphs>`.
+
+    Examples
+    --------
+    >>> from sklearn_gvgplace import NodeTable
+    >>> from sklearn_gvgplace.datasets import make_buildings
+    >>> graphs = make_buildings(2, scale=0.3, random_state=0)
+    >>> [g.name for g in graphs]
+    ['office-0-corridor', 'office-1-loop']
+    >>> X = NodeTable.from_graphs(graphs)
+    >>> X.n_maps, len(X) == sum(g.n_nodes for g in graphs)
+    (2, True)
+    """
+    if not isinstance(n_buildings, numbers.Integral) or n_buildings < 1:
+        raise ValueError(
+            f"make_buildings: n_buildings must be a positive integer, got "
+            f"{n_buildings!r}."
+        )
+    for key in ("style", "name", "random_state"):
+        if key in kwargs:
+            raise ValueError(
+                f"make_buildings: {key!r} is set per building; it cannot be "
+                "passed through **kwargs."
+            )
+    rs = check_random_state(random_state)
+    seeds = rs.randint(_SEED_MAX, size=int(n_buildings))
+    graphs = []
+    for i, seed in enumerate(seeds.tolist()):
+        style = BUILDING_STYLES[i % len(BUILDING_STYLES)]
+        g = make_office_building(
+            style,
+            scale=scale,
+            random_state=seed,
+            name=f"office-{i}-{style}",
+            **kwargs,
+        )
+        present = set(np.unique(g.labels).tolist())
+        for c in sorted(set(PAPER_CLASS_NAMES) - present):
+            warnings.warn(
+                f"make_buildings: building {g.name!r} has no node of class {c} "
+                f"({PAPER_CLASS_NAMES[c]!r}).",
+                UserWarning,
+                stacklevel=2,
+            )
+        graphs.append(g)
+    return graphs
