@@ -1,0 +1,387 @@
+"""The ``gvgplace`` command line: demo, experiment, classify and building."""
+
+import argparse
+import io
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["main"]
+
+QUICK_CLASSIFIER = dict(pretrain_epochs=5, finetune_epochs=15)
+
+
+# ---------------------------------------------------------------- output files
+def _atomic_write_bytes(path, data):
+    """Write ``data`` to ``path`` through a temporary file and a rename."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path.name
+
+
+def _write_text(path, text):
+    return _atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def _write_figure(path, fig):
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
+    return _atomic_write_bytes(path, buffer.getvalue())
+
+
+def _prepare_out(out, force):
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise SystemExit(f"gvgplace: --out {out} exists and is not a folder.")
+    if out.exists() and any(out.iterdir()) and not force:
+        raise SystemExit(
+            f"gvgplace: --out {out} exists and is not empty; choose another folder "
+            "or pass --force to overwrite its files."
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def _log(args, message):
+    if not args.quiet:
+        print(message, file=sys.stderr, flush=True)
+
+
+def _versions():
+    import scipy
+    import sklearn
+    import skorch
+    import torch
+
+    from . import __version__
+
+    return {
+        "sklearn_gvgplace": __version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "scikit-learn": sklearn.__version__,
+        "torch": torch.__version__,
+        "skorch": skorch.__version__,
+        "platform": platform.platform(),
+    }
+
+
+def _json_ready(value):
+    if isinstance(value, dict):
+        return {str(k): _json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def _write_results(args, out, results, graphs, parameters, started):
+    from .experiments import format_tables, save_figures
+
+    tables = format_tables(results)
+    figures = save_figures(results, graphs, out, write=_write_figure)
+    layered = results.pop("layered")
+    record = {
+        "parameters": parameters,
+        "versions": _versions(),
+        "layer_sizes": [layer.n_nodes for layer in layered.layers],
+        "wall_time_s": time.perf_counter() - started,
+        "figures": figures,
+        **results,
+    }
+    _write_text(out / "results.json", json.dumps(_json_ready(record), indent=1))
+    header = (
+        f"# {parameters['title']}\n\nMaps: "
+        + ", ".join(f"{g.name} ({g.n_nodes} nodes)" for g in graphs)
+        + f"\n\nNodes per layer (all maps): {record['layer_sizes']}\n\n"
+        f"Wall time: {record['wall_time_s']:.1f} s\n\n"
+    )
+    _write_text(out / "results.md", header + tables)
+    print(tables)
+    _log(args, f"wrote results.json, results.md and {len(figures)} figures to {out}")
+    return record
+
+
+# -------------------------------------------------------------------- commands
+def _cmd_demo(args):
+    from .datasets import make_buildings
+
+    started = time.perf_counter()
+    out = _prepare_out(args.out, args.force)
+    n_buildings = 4 if args.quick else 6
+    scale = 0.5 if args.quick else 1.0
+    _log(args, f"building {n_buildings} synthetic offices (scale {scale})...")
+    graphs = make_buildings(
+        n_buildings=n_buildings, scale=scale, random_state=args.seed
+    )
+    classifier = dict(QUICK_CLASSIFIER) if args.quick else {}
+    parameters = {
+        "title": "gvgplace demo: the paper's protocol on synthetic buildings",
+        "quick": args.quick,
+        "seed": args.seed,
+        "n_buildings": n_buildings,
+        "scale": scale,
+        "n_layers": args.n_layers,
+        "lambdas": [0.0, 1.0],
+        "train_maps": [0, 1],
+        "classifier": classifier,
+    }
+    from .experiments import run_paper_protocol
+
+    results = run_paper_protocol(
+        graphs,
+        train_maps=(0, 1),
+        n_layers=args.n_layers,
+        classifier_params=classifier,
+        random_state=args.seed,
+        n_jobs=args.n_jobs,
+        progress=not args.quiet,
+    )
+    _write_results(args, out, results, graphs, parameters, started)
+    return 0
+
+
+def _cmd_experiment(args):
+    from .datasets import load_cold_sequences, load_labelled_grid
+
+    started = time.perf_counter()
+    out = _prepare_out(args.out, args.force)
+    data_dir = Path(args.data_dir)
+    if args.dataset == "cold":
+        graphs = load_cold_sequences(data_dir, graph=args.graph, random_state=args.seed)
+        names = [g.name for g in graphs]
+        fr = [n for n in names if n.startswith("Freiburg")]
+        sa = [n for n in names if n.startswith("Saar")]
+        train_maps = [fr, sa] if fr and sa else [[n] for n in names[:2]]
+    else:
+        files = sorted(data_dir.glob("*.png"))
+        if not files:
+            raise SystemExit(f"gvgplace: no labelled PNG maps in {data_dir}.")
+        graphs = [
+            load_labelled_grid(f, classes=args.classes, random_state=args.seed)
+            for f in files
+        ]
+        intel = [g.name for g in graphs if "intel" in g.name.lower()]
+        train_maps = [intel] if intel else [[graphs[0].name]]
+    _log(args, "maps: " + ", ".join(f"{g.name} ({g.n_nodes})" for g in graphs))
+    classifier = dict(QUICK_CLASSIFIER) if args.quick else {}
+    from .experiments import run_paper_protocol
+
+    results = run_paper_protocol(
+        graphs,
+        train_maps=train_maps,
+        n_layers=args.n_layers,
+        classifier_params=classifier,
+        random_state=args.seed,
+        n_jobs=args.n_jobs,
+        progress=not args.quiet,
+    )
+    parameters = {
+        "title": f"gvgplace experiment on {args.dataset} ({data_dir})",
+        "dataset": args.dataset,
+        "seed": args.seed,
+        "n_layers": args.n_layers,
+        "train_maps": train_maps,
+        "classifier": classifier,
+    }
+    _write_results(args, out, results, graphs, parameters, started)
+    return 0
+
+
+def _load_user_map(args):
+    from .datasets import load_cold, read_ros_map
+    from .gvg import extract_gvg
+    from .raycast import simulate_scans
+
+    path = Path(args.map)
+    if path.is_dir():
+        return load_cold(path, graph=args.graph, random_state=args.seed)
+    if path.suffix.lower() in (".yaml", ".yml"):
+        ros = read_ros_map(path)
+        graph = extract_gvg(ros.grid, name=path.stem)
+        return simulate_scans(graph, random_state=args.seed)
+    raise SystemExit(
+        f"gvgplace: {path} is neither a ROS map YAML nor a COLD sequence folder."
+    )
+
+
+def _cmd_classify(args):
+    import joblib
+
+    from ._graph import NodeTable
+    from .datasets import make_buildings
+
+    out = _prepare_out(args.out, args.force)
+    user = _load_user_map(args)
+    user = user.with_labels(np.full(user.n_nodes, -1))
+    _log(args, f"{user.name}: {user.n_nodes} nodes, {user.n_edges} edges")
+    if args.model:
+        # joblib files are pickles: load only models you made or trust.
+        model = joblib.load(args.model)
+        X = NodeTable.from_graphs([user])
+        labels = model.predict(X)
+    else:
+        from ._pipeline import make_gvg_pipeline
+
+        scale = 0.5 if args.quick else 1.0
+        n = 3 if args.quick else 6
+        _log(args, f"training on {n} synthetic buildings, {user.name} unlabelled...")
+        train = make_buildings(n_buildings=n, scale=scale, random_state=args.seed)
+        X = NodeTable.from_graphs([*train, user])
+        params = dict(QUICK_CLASSIFIER) if args.quick else {}
+        model = make_gvg_pipeline(random_state=args.seed, **params)
+        model.fit(X, X.labels)
+        labels = model.predict(X)[X.map_ids == len(train)]
+        if args.save_model:
+            joblib.dump(model, args.save_model)
+    names = user.class_names
+    lines = ["node,x,y,label,class"] + [
+        f"{i},{x:.3f},{y:.3f},{lab},{names.get(int(lab), '')}"
+        for i, ((x, y), lab) in enumerate(zip(user.positions, labels))
+    ]
+    _write_text(out / "labels.csv", "\n".join(lines) + "\n")
+    import matplotlib
+
+    from .plotting import plot_place_graph
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 7))
+    plot_place_graph(user, ax, labels=labels, title=f"{user.name}: predicted places")
+    _write_figure(out / "labels.png", fig)
+    plt.close(fig)
+    counts = dict(zip(*np.unique(labels, return_counts=True)))
+    print(f"{user.name}: " + ", ".join(f"class {k}: {v}" for k, v in counts.items()))
+    _log(args, f"wrote labels.csv and labels.png to {out}")
+    return 0
+
+
+def _cmd_building(args):
+    import matplotlib
+
+    from .datasets import make_office_building
+    from .plotting import plot_place_graph
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    start = time.perf_counter()
+    g = make_office_building(style=args.style, scale=args.scale, random_state=args.seed)
+    fig, axes = plt.subplots(1, 2, figsize=(14, 6), width_ratios=[2, 1])
+    plot_place_graph(g, axes[0], node_size=6)
+    from .plotting import plot_scan
+
+    node = int(np.argmax(g.degree()))
+    plot_scan(g, node, axes[1])
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise SystemExit(f"gvgplace: {out} exists; pass --force to overwrite it.")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    _write_figure(out, fig)
+    counts = g.class_counts()
+    print(
+        f"{g.name}: {g.n_nodes} GVG nodes, {g.n_edges} edges, classes {counts}; "
+        f"{time.perf_counter() - start:.1f} s; wrote {out}"
+    )
+    return 0
+
+
+def _parser():
+    parser = argparse.ArgumentParser(
+        prog="gvgplace",
+        description="Place classification on generalized Voronoi graphs "
+        "(Liao et al. 2016).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def common(p, out_default):
+        p.add_argument("--out", default=out_default, help="output folder")
+        p.add_argument("--force", action="store_true", help="overwrite --out")
+        p.add_argument("--seed", type=int, default=0, help="random seed")
+        p.add_argument("--quiet", action="store_true", help="no progress output")
+        p.add_argument("--n-jobs", type=int, default=2, help="parallel maps")
+        p.add_argument("--n-layers", type=int, default=3, help="GVG layers")
+
+    demo = sub.add_parser(
+        "demo", help="the paper's experiment on the built-in synthetic buildings"
+    )
+    common(demo, "gvgplace-demo")
+    demo.add_argument("--quick", action="store_true", help="small and fast (< 60 s)")
+    demo.set_defaults(func=_cmd_demo)
+
+    exp = sub.add_parser("experiment", help="the paper's tables on real data")
+    common(exp, "gvgplace-experiment")
+    exp.add_argument("--dataset", choices=["cold", "labelled-grid"], required=True)
+    exp.add_argument("--data-dir", required=True, help="COLD root or IPA map folder")
+    exp.add_argument(
+        "--graph",
+        choices=["topomap", "gvg"],
+        default="topomap",
+        help="COLD: the recorded place graph or the GVG of the map",
+    )
+    exp.add_argument(
+        "--classes",
+        choices=["mozos", "paper"],
+        default="mozos",
+        help="labelled grids: room/corridor/doorway or the paper's",
+    )
+    exp.add_argument("--quick", action="store_true", help="fewer epochs")
+    exp.set_defaults(func=_cmd_experiment)
+
+    cls = sub.add_parser("classify", help="label the places of your own map")
+    common(cls, "gvgplace-classify")
+    cls.add_argument("map", help="a ROS map YAML or a COLD sequence folder")
+    cls.add_argument(
+        "--model",
+        help="a fitted pipeline saved with joblib "
+        "(a pickle: load only files you trust)",
+    )
+    cls.add_argument("--save-model", help="save the freshly trained pipeline here")
+    cls.add_argument("--graph", choices=["topomap", "gvg"], default="gvg")
+    cls.add_argument("--quick", action="store_true", help="smaller training set")
+    cls.set_defaults(func=_cmd_classify)
+
+    bld = sub.add_parser(
+        "building", help="one synthetic building with its labelled GVG, as a PNG"
+    )
+    bld.add_argument(
+        "--style", default=None, choices=["corridor", "loop", "L", "T", "open_lab"]
+    )
+    bld.add_argument("--scale", type=float, default=1.0)
+    bld.add_argument("--seed", type=int, default=0)
+    bld.add_argument("--out", default="building.png")
+    bld.add_argument("--force", action="store_true")
+    bld.set_defaults(func=_cmd_building)
+    return parser
+
+
+def main(argv=None):
+    """Entry point of the ``gvgplace`` console script."""
+    args = _parser().parse_args(argv)
+    if getattr(args, "quiet", False):
+        os.environ.setdefault("TQDM_DISABLE", "1")
+    return args.func(args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

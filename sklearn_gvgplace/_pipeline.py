@@ -1,0 +1,82 @@
+"""The paper's whole method as one scikit-learn Pipeline."""
+
+from sklearn.pipeline import Pipeline
+
+from .fusion import ConfidenceTreeFuser
+from .multilayer import MultiLayerGVGTransformer
+from .neural_network import GraphRegularizedSAEClassifier
+
+__all__ = ["make_gvg_pipeline"]
+
+
+def make_gvg_pipeline(
+    n_layers=3,
+    lambda_graph=1.0,
+    *,
+    alpha=2 / 3,
+    beta=1 / 3,
+    max_range=30.0,
+    random_state=None,
+    n_jobs=None,
+    **classifier_params,
+):
+    """The method of Liao et al. 2016 as a two-step Pipeline.
+
+    ``Pipeline([("gvg", MultiLayerGVGTransformer(...)),
+    ("fuse", ConfidenceTreeFuser(GraphRegularizedSAEClassifier(...)))])``, so
+    grid searches address ``gvg__n_layers`` or ``fuse__estimator__lambda_graph``.
+
+    Parameters
+    ----------
+    n_layers : int, default=3
+        Layers of the GVG hierarchy.
+    lambda_graph : float, default=1.0
+        Weight of the graph regularisation (eq. 6); 0 switches it off.
+    alpha, beta : float, default=2/3 and 1/3
+        Adjacency weights of eq. 7.
+    max_range : float, default=30.0
+        Maximum sensor range in metres, for the transformer and the classifier.
+    random_state : int, RandomState instance or None, default=None
+        Seed of the classifiers.
+    n_jobs : int, default=None
+        Parallel maps in the transformer.
+    **classifier_params : dict
+        Other parameters of :class:`GraphRegularizedSAEClassifier`
+        (``hidden_layer_sizes``, epochs, optimiser, ...).
+
+    Returns
+    -------
+    pipeline : sklearn.pipeline.Pipeline
+
+    Examples
+    --------
+    >>> from sklearn_gvgplace import make_gvg_pipeline
+    >>> pipe = make_gvg_pipeline(n_layers=2, lambda_graph=0.5)
+    >>> pipe.get_params()["fuse__estimator__lambda_graph"]
+    0.5
+    """
+    return Pipeline(
+        [
+            (
+                "gvg",
+                MultiLayerGVGTransformer(
+                    n_layers=n_layers,
+                    alpha=alpha,
+                    beta=beta,
+                    max_range=max_range,
+                    n_jobs=n_jobs,
+                ),
+            ),
+            (
+                "fuse",
+                ConfidenceTreeFuser(
+                    GraphRegularizedSAEClassifier(
+                        lambda_graph=lambda_graph,
+                        max_range=max_range,
+                        random_state=random_state,
+                        **classifier_params,
+                    )
+                ),
+            ),
+        ]
+    )

@@ -1,0 +1,116 @@
+"""The whole method as one Pipeline: cross-validation, grid search, pickling."""
+
+import pickle
+
+import numpy as np
+import pytest
+from sklearn.base import clone
+from sklearn.model_selection import GridSearchCV, GroupKFold, cross_validate
+
+from sklearn_gvgplace import (
+    LeaveManyOut,
+    NodeTable,
+    labelled_accuracy,
+    labelled_accuracy_score,
+    make_gvg_pipeline,
+    transductive_cross_validate,
+)
+from sklearn_gvgplace.datasets import make_buildings
+
+FAST = dict(hidden_layer_sizes=(24, 8), pretrain_epochs=2, finetune_epochs=5)
+
+
+@pytest.fixture(scope="module")
+def table():
+    return NodeTable.from_graphs(
+        make_buildings(n_buildings=3, scale=0.3, random_state=0)
+    )
+
+
+def test_cross_validate_by_map(table):
+    pipe = make_gvg_pipeline(n_layers=2, random_state=0, **FAST)
+    scores = cross_validate(
+        pipe,
+        table,
+        table.labels,
+        groups=table.map_ids,
+        cv=GroupKFold(n_splits=3),
+        scoring=labelled_accuracy,
+    )
+    assert scores["test_score"].shape == (3,)
+    assert np.all((scores["test_score"] >= 0) & (scores["test_score"] <= 1))
+
+
+def test_grid_search_over_lambda_and_layers(table):
+    pipe = make_gvg_pipeline(random_state=0, **FAST)
+    search = GridSearchCV(
+        pipe,
+        {"fuse__estimator__lambda_graph": [0.0, 1.0], "gvg__n_layers": [1, 2]},
+        scoring=labelled_accuracy,
+        cv=GroupKFold(n_splits=3),
+    )
+    search.fit(table, table.labels, groups=table.map_ids)
+    assert set(search.best_params_) == {
+        "fuse__estimator__lambda_graph",
+        "gvg__n_layers",
+    }
+    assert np.isfinite(search.cv_results_["mean_test_score"]).all()
+    # Pipeline.score (the default scorer) works too and ignores y == -1.
+    y = table.labels.copy()
+    y[table.map_ids == 2] = -1
+    score = search.best_estimator_.score(table, y)
+    expected = labelled_accuracy_score(y, search.best_estimator_.predict(table))
+    assert score == pytest.approx(expected)
+
+
+def test_transductive_cross_validate_paper_protocol(table):
+    pipe = make_gvg_pipeline(n_layers=2, random_state=0, **FAST)
+    res = transductive_cross_validate(
+        pipe,
+        table,
+        table.labels,
+        groups=table.map_ids,
+        cv=LeaveManyOut(train_groups=[0]),
+        scoring=labelled_accuracy,
+        return_estimator=True,
+        return_indices=True,
+    )
+    assert res["test_score"].shape == (1,)
+    assert 0 <= res["test_score"][0] <= 1
+    # The estimator saw every row, the test rows unlabelled.
+    fitted = res["estimator"][0]
+    sae = fitted.named_steps["fuse"].estimators_[0]
+    assert sae.transduction_.shape == (len(table),)
+    assert set(res["indices"]["test"][0]) == set(np.flatnonzero(table.map_ids != 0))
+
+
+def test_clone_and_pickle_round_trip(table):
+    pipe = make_gvg_pipeline(n_layers=2, random_state=0, **FAST)
+    assert clone(pipe).get_params()["gvg__n_layers"] == 2
+    y = np.where(table.map_ids == 0, table.labels, -1)
+    pipe.fit(table, y)
+    again = pickle.loads(pickle.dumps(pipe))
+    np.testing.assert_array_equal(again.predict(table), pipe.predict(table))
+    layer = pipe.named_steps["fuse"].predict_layer(
+        pipe.named_steps["gvg"].transform(table), 1
+    )
+    assert layer.shape == (len(table),)
+
+
+def test_leave_many_out():
+    groups = np.array([0, 0, 1, 1, 2])
+    splits = list(LeaveManyOut().split(groups=groups))
+    assert len(splits) == LeaveManyOut().get_n_splits(groups=groups) == 3
+    for g, (train, test) in zip([0, 1, 2], splits):
+        assert np.all(groups[train] == g) and np.all(groups[test] != g)
+    with pytest.raises(ValueError, match="do not occur"):
+        list(LeaveManyOut(train_groups=[7]).split(groups=groups))
+    with pytest.raises(ValueError, match="groups"):
+        list(LeaveManyOut().split(np.zeros(5)))
+
+
+def test_labelled_accuracy_ignores_unlabelled_rows():
+    y_true = np.array([1, 2, -1, -1, 3])
+    y_pred = np.array([1, 2, 3, 3, 1])
+    assert labelled_accuracy_score(y_true, y_pred) == pytest.approx(2 / 3)
+    assert np.isnan(labelled_accuracy_score([-1, -1], [1, 2]))
