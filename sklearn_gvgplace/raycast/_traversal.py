@@ -71,8 +71,9 @@ def _traversal_start(H, W, su, sv, du, dv, t0):
     """First cell and crossing parameters of a ray entering the grid at ``t0``.
 
     Returns ``(b, c, sx, sy, tmx, tmy, dtx, dty)``: the cell (``b`` counts rows
-    from the bottom, array row ``H - 1 - b``), the step directions in ``u`` / ``v``, the parameters of the next column / row
-    boundary crossings and the parameter increments between crossings. The
+    from the bottom, array row ``H - 1 - b``), the step directions in ``u`` and
+    ``v``, the parameters of the next column and row boundary crossings and the
+    parameter increments between crossings. The
     crossings are measured from the ray's start ``(su, sv)``, not from the
     entry point, so that ranges are distances from the start.
     """
@@ -108,6 +109,11 @@ def _traversal_start(H, W, su, sv, du, dv, t0):
         sy = 0
         dty = np.inf
         tmy = np.inf
+    # Entering from outside, rounding of the entry point can put a crossing
+    # before the entry (by a lot when the ray is nearly parallel to that axis):
+    # it then happens at the entry.
+    tmx = max(tmx, t0)
+    tmy = max(tmy, t0)
     return b, c, sx, sy, tmx, tmy, dtx, dty
 
 
@@ -117,7 +123,7 @@ def _ray_first_hit(grid, threshold, su, sv, du, dv, t_max):
 
     Parameters
     ----------
-    grid : ndarray of shape (H, W)
+    grid : ndarray of shape (H, W), C-contiguous
         Any numeric or boolean 2-D array (boolean with ``threshold=0.5``, a
         log-odds grid with ``threshold=0.0``, ...).
     threshold : float
@@ -142,19 +148,25 @@ def _ray_first_hit(grid, threshold, su, sv, du, dv, t_max):
     if t0 > t1:
         return np.inf
     b, c, sx, sy, tmx, tmy, dtx, dty = _traversal_start(H, W, su, sv, du, dv, t0)
+    # A flat index into the C-ordered grid, stepped along with (b, c).
+    flat = grid.reshape(-1)
+    idx = (H - 1 - b) * W + c
+    srow = -sy * W
     t = t0
     while True:
-        if grid[H - 1 - b, c] > threshold:
+        if flat[idx] > threshold:
             return t
         if tmx < tmy - _TIE_EPS:
             t = tmx
             c += sx
+            idx += sx
             tmx += dtx
             if c < 0 or c >= W:
                 return np.inf
         elif tmy < tmx - _TIE_EPS:
             t = tmy
             b += sy
+            idx += srow
             tmy += dty
             if b < 0 or b >= H:
                 return np.inf
@@ -163,32 +175,26 @@ def _ray_first_hit(grid, threshold, su, sv, du, dv, t_max):
             t = min(tmx, tmy)
             if t > t_max:
                 return np.inf
-            c2 = c + sx
-            b2 = b + sy
-            inside_c = 0 <= c2 < W
-            inside_r = 0 <= b2 < H
-            if inside_c and grid[H - 1 - b, c2] > threshold:
+            inside_c = 0 <= c + sx < W
+            inside_r = 0 <= b + sy < H
+            if inside_c and flat[idx + sx] > threshold:
                 return t
-            if inside_r and grid[H - 1 - b2, c] > threshold:
+            if inside_r and flat[idx + srow] > threshold:
                 return t
             if not (inside_c and inside_r):
                 return np.inf
-            c = c2
-            b = b2
+            c += sx
+            b += sy
+            idx += sx + srow
             tmx += dtx
             tmy += dty
         if t > t_max:
             return np.inf
 
 
-@njit(cache=True, nogil=True)
-def _clamped_add(log_odds, r, c, delta, l_min, l_max):
-    v = log_odds[r, c] + delta
-    if v < l_min:
-        v = l_min
-    elif v > l_max:
-        v = l_max
-    log_odds[r, c] = v
+@njit(cache=True, nogil=True, inline="always")
+def _clamped_add(flat, idx, delta, l_min, l_max):
+    flat[idx] = min(max(flat[idx] + delta, l_min), l_max)
 
 
 @njit(cache=True, nogil=True)
@@ -197,7 +203,7 @@ def _insert_ray(log_odds, su, sv, du, dv, t_end, is_hit, l_occ, l_free, l_min, l
 
     Parameters
     ----------
-    log_odds : ndarray of shape (H, W), float32 or float64
+    log_odds : ndarray of shape (H, W), float32 or float64, C-contiguous
         Updated in place.
     su, sv, du, dv : float
         Start and unit direction of the beam in cell coordinates.
@@ -220,66 +226,75 @@ def _insert_ray(log_odds, su, sv, du, dv, t_end, is_hit, l_occ, l_free, l_min, l
     both side neighbours count as traversed when the beam goes beyond it.
     """
     H, W = log_odds.shape
-    t0, t1 = _clip_to_grid(H, W, su, sv, du, dv, t_end)
+    # An end point on the edge of the grid, where a beam from outside enters
+    # its first cell, lies in the grid.
+    t_stop = t_end + _TIE_EPS
+    t0, t1 = _clip_to_grid(H, W, su, sv, du, dv, t_stop)
     if t0 > t1:
         return
     b, c, sx, sy, tmx, tmy, dtx, dty = _traversal_start(H, W, su, sv, du, dv, t0)
-    t_stop = t_end + _TIE_EPS
+    flat = log_odds.reshape(-1)
+    idx = (H - 1 - b) * W + c
+    srow = -sy * W
     t = t0
     while True:
         if tmx < tmy - _TIE_EPS:
-            t_exit = tmx
-            corner = False
-        elif tmy < tmx - _TIE_EPS:
-            t_exit = tmy
-            corner = False
-        else:
-            t_exit = min(tmx, tmy)
-            corner = True
-        if t_exit > t_stop:
-            # The beam ends in this cell.
-            if is_hit:
-                _clamped_add(log_odds, H - 1 - b, c, l_occ, l_min, l_max)
-            elif t < t_end:
-                _clamped_add(log_odds, H - 1 - b, c, l_free, l_min, l_max)
-            return
-        _clamped_add(log_odds, H - 1 - b, c, l_free, l_min, l_max)
-        t = t_exit
-        if corner:
-            c2 = c + sx
-            b2 = b + sy
-            inside_c = 0 <= c2 < W
-            inside_r = 0 <= b2 < H
-            if t_exit < t_end - _TIE_EPS:
-                if inside_c:
-                    _clamped_add(log_odds, H - 1 - b, c2, l_free, l_min, l_max)
-                if inside_r:
-                    _clamped_add(log_odds, H - 1 - b2, c, l_free, l_min, l_max)
-            if not (inside_c and inside_r):
-                return
-            c = c2
-            b = b2
-            tmx += dtx
-            tmy += dty
-        elif t_exit == tmx:
+            if tmx > t_stop:
+                break
+            _clamped_add(flat, idx, l_free, l_min, l_max)
+            t = tmx
             c += sx
+            idx += sx
             tmx += dtx
             if c < 0 or c >= W:
                 return
-        else:
+        elif tmy < tmx - _TIE_EPS:
+            if tmy > t_stop:
+                break
+            _clamped_add(flat, idx, l_free, l_min, l_max)
+            t = tmy
             b += sy
+            idx += srow
             tmy += dty
             if b < 0 or b >= H:
                 return
+        else:
+            t_exit = min(tmx, tmy)
+            if t_exit > t_stop:
+                break
+            _clamped_add(flat, idx, l_free, l_min, l_max)
+            t = t_exit
+            inside_c = 0 <= c + sx < W
+            inside_r = 0 <= b + sy < H
+            if t_exit < t_end - _TIE_EPS:
+                # The beam goes on past the corner: both side cells are touched.
+                if inside_c:
+                    _clamped_add(flat, idx + sx, l_free, l_min, l_max)
+                if inside_r:
+                    _clamped_add(flat, idx + srow, l_free, l_min, l_max)
+            if not (inside_c and inside_r):
+                return
+            c += sx
+            b += sy
+            idx += sx + srow
+            tmx += dtx
+            tmy += dty
+    # The beam ends in this cell.
+    if is_hit:
+        _clamped_add(flat, idx, l_occ, l_min, l_max)
+    elif t < t_end:
+        _clamped_add(flat, idx, l_free, l_min, l_max)
 
 
 @njit(cache=True, parallel=True)
-def _cast_rays_kernel(grid, threshold, resolution, ox, oy, positions, angles, max_range, out):
+def _cast_rays_kernel(
+    grid, threshold, resolution, ox, oy, positions, angles, max_range, out
+):
     """Cast ``out.size`` rays in parallel; world units in and out.
 
     Parameters
     ----------
-    grid : ndarray of shape (H, W)
+    grid : ndarray of shape (H, W), C-contiguous
         Stopping cells are those with ``grid > threshold``.
     threshold, resolution, ox, oy, max_range : float
         ``(ox, oy)`` is the lower-left corner of the grid in metres.
@@ -290,7 +305,6 @@ def _cast_rays_kernel(grid, threshold, resolution, ox, oy, positions, angles, ma
     out : ndarray of shape (n, k), float64
         Receives the ranges in metres (``inf`` for no return).
     """
-    H = grid.shape[0]
     n, k = out.shape
     shared = angles.shape[0] == 1
     t_max = max_range / resolution
@@ -305,10 +319,11 @@ def _cast_rays_kernel(grid, threshold, resolution, ox, oy, positions, angles, ma
 
 
 @njit(cache=True, nogil=True)
-def _cast_rays_serial(grid, threshold, resolution, ox, oy, positions, angles, max_range, out):
+def _cast_rays_serial(
+    grid, threshold, resolution, ox, oy, positions, angles, max_range, out
+):
     """Single-threaded :func:`_cast_rays_kernel` (same arguments), for small
     calls and for callers that parallelise at a coarser level."""
-    H = grid.shape[0]
     n, k = out.shape
     shared = angles.shape[0] == 1
     t_max = max_range / resolution
@@ -340,7 +355,8 @@ def _integrate_scans_kernel(
 
     Parameters
     ----------
-    log_odds : ndarray of shape (H, W), float32 or float64
+    log_odds : ndarray of shape (H, W), float32 or float64, C-contiguous
+        Updated in place.
     resolution, ox, oy, max_range : float
     positions : ndarray of shape (n, 2), float64
         Sensor positions in metres.
@@ -352,7 +368,6 @@ def _integrate_scans_kernel(
     l_occ, l_free, l_min, l_max : float
         See :func:`_insert_ray`.
     """
-    H = log_odds.shape[0]
     n, k = ranges.shape
     shared = angles.shape[0] == 1
     for i in range(n):
@@ -361,7 +376,7 @@ def _integrate_scans_kernel(
         for j in range(k):
             a = angles[0, j] if shared else angles[i, j]
             rng = ranges[i, j]
-            is_hit = rng <= max_range
+            is_hit = rng <= max_range and rng < np.inf
             t_end = (rng if is_hit else max_range) / resolution
             _insert_ray(
                 log_odds,
@@ -376,3 +391,319 @@ def _integrate_scans_kernel(
                 l_min,
                 l_max,
             )
+
+
+# --------------------------------------------------------------------------
+# Public, validated entry points
+# --------------------------------------------------------------------------
+
+# Below this many rays the thread pool costs more than it saves.
+_PARALLEL_MIN_RAYS = 4096
+
+
+def log_odds(p):
+    """Log-odds ``log(p / (1 - p))`` of a probability.
+
+    Parameters
+    ----------
+    p : float or array-like
+        Probabilities in the open interval (0, 1).
+
+    Returns
+    -------
+    l : float or ndarray
+        The log-odds, a float for a scalar input.
+
+    Examples
+    --------
+    >>> from sklearn_gvgplace.raycast import P_HIT, P_MISS, log_odds
+    >>> round(log_odds(P_HIT), 4), round(log_odds(P_MISS), 4)
+    (0.8473, -0.4055)
+    >>> log_odds([0.5, 0.9])
+    array([0.        , 2.19722458])
+    """
+    arr = np.asarray(p, dtype=np.float64)
+    if not np.all((arr > 0.0) & (arr < 1.0)):
+        raise ValueError(
+            f"log_odds: p must lie in the open interval (0, 1), got {p!r}."
+        )
+    out = np.log(arr / (1.0 - arr))
+    return float(out) if out.ndim == 0 else out
+
+
+def _check_positive(value, name, allow_inf=False):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number, got {value!r}.") from None
+    if not (value > 0.0) or (not allow_inf and not np.isfinite(value)):
+        kind = "a positive number" if allow_inf else "a positive finite number"
+        raise ValueError(f"{name} must be {kind}, got {value!r}.")
+    return value
+
+
+def _check_origin(origin):
+    try:
+        o = np.asarray(origin, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"origin must be (x, y) or (x, y, yaw) in metres, got {origin!r}."
+        ) from None
+    if o.shape not in ((2,), (3,)) or not np.all(np.isfinite(o)):
+        raise ValueError(
+            f"origin must be (x, y) or (x, y, yaw) of finite numbers, got {origin!r}."
+        )
+    if o.shape == (3,) and o[2] != 0.0:
+        raise ValueError(
+            f"origin has a non-zero yaw ({o[2]!r}); rotated maps are not supported, "
+            "rotate the positions and angles into the map frame instead."
+        )
+    return float(o[0]), float(o[1])
+
+
+def _check_occupied(occupied):
+    grid = np.asarray(occupied)
+    if grid.ndim != 2 or grid.shape[0] == 0 or grid.shape[1] == 0:
+        raise ValueError(
+            f"occupied must be a non-empty 2-D boolean array, got shape {grid.shape}."
+        )
+    if grid.dtype != np.bool_:
+        if grid.dtype.kind not in "biu" or not np.all((grid == 0) | (grid == 1)):
+            raise ValueError(
+                "occupied must be a boolean array (True = the cell stops a ray), got "
+                f"dtype {grid.dtype}; for a ROS map use OccupancyGrid.obstacle_mask()."
+            )
+        grid = grid.astype(np.bool_)
+    return np.ascontiguousarray(grid)
+
+
+def _check_positions(positions):
+    pos = np.asarray(positions, dtype=np.float64)
+    if pos.ndim != 2 or pos.shape[1] != 2:
+        raise ValueError(f"positions must have shape (n, 2), got {pos.shape}.")
+    bad = ~np.all(np.isfinite(pos), axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"positions must be finite; row {i} is {pos[i].tolist()} "
+            f"({int(bad.sum())} bad rows)."
+        )
+    return np.ascontiguousarray(pos)
+
+
+def _check_angles(angles, n):
+    ang = np.asarray(angles, dtype=np.float64)
+    if ang.ndim == 1:
+        ang = ang[None, :]
+    elif ang.ndim != 2 or ang.shape[0] != n:
+        raise ValueError(
+            f"angles must have shape (k,) or (n, k) with n = {n} positions, "
+            f"got {ang.shape}."
+        )
+    if not np.all(np.isfinite(ang)):
+        i, j = np.argwhere(~np.isfinite(ang))[0]
+        raise ValueError(f"angles must be finite; angles[{i}, {j}] is {ang[i, j]!r}.")
+    return np.ascontiguousarray(ang)
+
+
+def cast_rays(occupied, resolution, origin, positions, angles, max_range):
+    """Ranges of laser beams on an occupancy grid by exact grid traversal.
+
+    Each beam is followed through every grid cell it crosses (Amanatides & Woo
+    1987), so, unlike Bresenham lines or ray marching, it never slips between
+    the cells of a one-cell-thick diagonal wall. The kernel is compiled with
+    numba and runs in parallel over the beams.
+
+    Parameters
+    ----------
+    occupied : array-like of shape (H, W), bool
+        True where a cell stops a beam, in ROS map_server layout: row 0 is the
+        top of the map (largest y).
+    resolution : float
+        Cell size in metres.
+    origin : tuple of 2 or 3 floats
+        ``(x, y)`` or ``(x, y, yaw)`` in metres of the lower-left corner of the
+        grid; cell ``(r, c)`` covers ``x`` in ``origin[0] + [c, c + 1) *
+        resolution`` and ``y`` in ``origin[1] + [H - r - 1, H - r) *
+        resolution``. A non-zero yaw raises a ValueError.
+    positions : array-like of shape (n, 2)
+        Beam origins in metres, inside or outside the grid.
+    angles : array-like of shape (n, k) or (k,)
+        Absolute beam angles in radians (counter-clockwise from the x axis); a
+        1-D array is used for every position.
+    max_range : float
+        Maximum range in metres (``np.inf`` allowed).
+
+    Returns
+    -------
+    ranges : ndarray of shape (n, k), float64
+        Euclidean distance from the position to the point where the beam
+        enters its first occupied cell; 0 when the position lies in an
+        occupied cell; ``np.inf`` ("no return", as in ROS LaserScan) when the
+        beam leaves the grid or passes ``max_range`` without a hit.
+
+    Notes
+    -----
+    A beam through a cell corner (to within 1e-9 cells) is stopped when either
+    cell beside the corner is occupied. Positions and ranges are float64; the
+    grid is used as a C-contiguous boolean array, copied only if it is not one.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_gvgplace.raycast import cast_rays
+    >>> occupied = np.zeros((20, 20), dtype=bool)
+    >>> occupied[:, 15] = True                    # a wall at x in [1.5, 1.6)
+    >>> cast_rays(occupied, 0.1, (0.0, 0.0), [[0.55, 1.0]], [0.0, np.pi], 5.0)
+    array([[0.95,  inf]])
+    """
+    grid = _check_occupied(occupied)
+    resolution = _check_positive(resolution, "resolution")
+    ox, oy = _check_origin(origin)
+    pos = _check_positions(positions)
+    ang = _check_angles(angles, pos.shape[0])
+    max_range = _check_positive(max_range, "max_range", allow_inf=True)
+    out = np.empty((pos.shape[0], ang.shape[1]), dtype=np.float64)
+    kernel = _cast_rays_kernel if out.size >= _PARALLEL_MIN_RAYS else _cast_rays_serial
+    kernel(grid, 0.5, resolution, ox, oy, pos, ang, max_range, out)
+    return out
+
+
+def integrate_scans(
+    log_odds,
+    resolution,
+    origin,
+    positions,
+    angles,
+    ranges,
+    max_range,
+    *,
+    l_occ=None,
+    l_free=None,
+    l_min=None,
+    l_max=None,
+):
+    """Insert laser scans into a log-odds occupancy grid, in place.
+
+    The inverse sensor model of Thrun et al. (Probabilistic Robotics, ch. 9)
+    on the cells each beam crosses (the traversal of :func:`cast_rays`): the
+    cells before the one holding the return get ``l_free``, that cell gets
+    ``l_occ``; a beam without return (``inf`` or above ``max_range``) adds
+    ``l_free`` up to ``max_range`` or the edge of the grid and marks nothing
+    occupied. Every update is clamped to ``[l_min, l_max]``. Beams may start
+    outside the grid; the part outside is ignored.
+
+    Parameters
+    ----------
+    log_odds : ndarray of shape (H, W), float32 or float64
+        The grid, C-contiguous and writeable, ROS map_server layout (row 0 =
+        top); updated in place.
+    resolution : float
+        Cell size in metres.
+    origin : tuple of 2 or 3 floats
+        Lower-left corner ``(x, y[, yaw])`` of the grid in metres; the yaw must
+        be 0.
+    positions : array-like of shape (n, 2)
+        Sensor positions in metres.
+    angles : array-like of shape (n, k) or (k,)
+        Absolute beam angles in radians.
+    ranges : array-like of shape (n, k)
+        Measured ranges in metres, non-negative; ``inf`` = no return.
+    max_range : float
+        Sensor range in metres (``np.inf``: beams without return run to the
+        edge of the grid).
+    l_occ, l_free : float, default=log_odds(P_HIT), log_odds(P_MISS)
+        Increments for the return cell and for traversed cells.
+    l_min, l_max : float, default=log_odds(P_MIN), log_odds(P_MAX)
+        Clamping bounds (OctoMap's defaults).
+
+    Returns
+    -------
+    log_odds : ndarray of shape (H, W)
+        The same array, updated.
+
+    Notes
+    -----
+    For many calls on small grids (local maps), call the compiled kernel
+    ``_integrate_scans_kernel`` of this module directly with float64
+    C-contiguous arrays; it allocates nothing.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_gvgplace.raycast import integrate_scans
+    >>> grid = np.zeros((1, 10))
+    >>> _ = integrate_scans(grid, 0.1, (0.0, 0.0), [[0.05, 0.05]], [0.0], [[0.5]], 5.0)
+    >>> np.round(grid, 2)
+    array([[-0.41, -0.41, -0.41, -0.41, -0.41,  0.85,  0.  ,  0.  ,  0.  ,  0.  ]])
+    """
+    if (
+        not isinstance(log_odds, np.ndarray)
+        or log_odds.ndim != 2
+        or log_odds.dtype not in (np.float32, np.float64)
+        or not log_odds.flags.c_contiguous
+        or not log_odds.flags.writeable
+    ):
+        raise ValueError(
+            "log_odds must be a writeable C-contiguous 2-D float32 or float64 "
+            "ndarray (it is updated in place)."
+        )
+    if log_odds.size == 0:
+        raise ValueError(f"log_odds must be non-empty, got shape {log_odds.shape}.")
+    resolution = _check_positive(resolution, "resolution")
+    ox, oy = _check_origin(origin)
+    pos = _check_positions(positions)
+    ang = _check_angles(angles, pos.shape[0])
+    max_range = _check_positive(max_range, "max_range", allow_inf=True)
+    rng = np.asarray(ranges, dtype=np.float64)
+    if rng.shape != (pos.shape[0], ang.shape[1]):
+        raise ValueError(
+            f"ranges must have shape (n, k) = {(pos.shape[0], ang.shape[1])} to match "
+            f"positions and angles, got {rng.shape}."
+        )
+    bad = np.isnan(rng) | (rng < 0)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ValueError(
+            f"ranges must be non-negative and not NaN; ranges[{i}, {j}] is "
+            f"{rng[i, j]!r}."
+        )
+    rng = np.ascontiguousarray(rng)
+    params = {
+        "l_occ": _DEFAULT_L_OCC if l_occ is None else l_occ,
+        "l_free": _DEFAULT_L_FREE if l_free is None else l_free,
+        "l_min": _DEFAULT_L_MIN if l_min is None else l_min,
+        "l_max": _DEFAULT_L_MAX if l_max is None else l_max,
+    }
+    for name, value in params.items():
+        try:
+            params[name] = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a number, got {value!r}.") from None
+        if not np.isfinite(params[name]):
+            raise ValueError(f"{name} must be finite, got {value!r}.")
+    if not params["l_min"] < params["l_max"]:
+        raise ValueError(
+            f"l_min ({params['l_min']}) must be smaller than l_max ({params['l_max']})."
+        )
+    _integrate_scans_kernel(
+        log_odds,
+        resolution,
+        ox,
+        oy,
+        pos,
+        ang,
+        rng,
+        max_range,
+        params["l_occ"],
+        params["l_free"],
+        params["l_min"],
+        params["l_max"],
+    )
+    return log_odds
+
+
+_DEFAULT_L_OCC = log_odds(P_HIT)
+_DEFAULT_L_FREE = log_odds(P_MISS)
+_DEFAULT_L_MIN = log_odds(P_MIN)
+_DEFAULT_L_MAX = log_odds(P_MAX)
