@@ -11,16 +11,22 @@ graph regularized deep neural network model", as scikit-learn estimators:
 """
 
 from ._graph import PAPER_CLASS_NAMES, NodeTable, OccupancyGrid, PlaceGraph
+from ._pipeline import make_gvg_pipeline
+from .baselines import GraphCRFClassifier, LaserScanFeatures
 from .fusion import ConfidenceTreeFuser, fuse_confidence_trees
 from .metrics import labelled_accuracy, labelled_accuracy_score
 from .model_selection import LeaveManyOut, transductive_cross_validate
 from .multilayer import LayeredGraph, MultiLayerGVGTransformer
+from .neural_network import GraphRegularizedSAEClassifier
 
 __version__ = "0.1.0"
 
 __all__ = [
     "PAPER_CLASS_NAMES",
     "ConfidenceTreeFuser",
+    "GraphCRFClassifier",
+    "GraphRegularizedSAEClassifier",
+    "LaserScanFeatures",
     "LayeredGraph",
     "LeaveManyOut",
     "MultiLayerGVGTransformer",
@@ -31,5 +37,6 @@ __all__ = [
     "fuse_confidence_trees",
     "labelled_accuracy",
     "labelled_accuracy_score",
+    "make_gvg_pipeline",
     "transductive_cross_validate",
 ]

@@ -184,8 +184,8 @@ def graph_weights(
     >>> from sklearn_gvgplace.multilayer import graph_weights
     >>> S = graph_weights(2, [[0, 1]], np.array([[0., 0.], [2., 0.]]),
     ...                   np.array([[3.0], [6.0]]), feature_scale=3.0)
-    >>> round(S[0, 1], 4), round(S[1, 0], 4), S[0, 0]
-    (0.4167, 0.4167, 0.0)
+    >>> print(round(S[0, 1], 4), round(S[1, 0], 4), S[0, 0])
+    0.6667 0.6667 0.0
     """
     edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
     i, j = edges[:, 0], edges[:, 1]

@@ -1,0 +1,609 @@
+"""Graph-regularised stacked autoencoders (Liao et al. 2016, Section IV)."""
+
+import contextlib
+from numbers import Integral, Real
+
+import numpy as np
+import torch
+from sklearn.base import (
+    BaseEstimator,
+    ClassifierMixin,
+    ClassNamePrefixFeaturesOutMixin,
+    TransformerMixin,
+    _fit_context,
+)
+from sklearn.utils import check_random_state
+from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import check_is_fitted, validate_data
+from torch.utils.data import DataLoader
+
+from ._graph_loss import _check_graph, _GraphEdges
+from ._modules import (
+    LBFGS_HISTORY_SIZE,
+    LBFGS_ITER_PER_EPOCH,
+    FineTuneLoss,
+    OneBatchIterator,
+    ReconstructionLoss,
+    RowDataset,
+    SAEModule,
+    SAENet,
+    TiedAutoencoder,
+    glorot_init_,
+)
+
+__all__ = ["GraphRegularizedSAEClassifier"]
+
+_DEFAULT_LEARNING_RATE = {"lbfgs": 1.0, "adam": 1e-2}
+
+
+@contextlib.contextmanager
+def _torch_threads(n_threads):
+    """Set torch's (process-global) intra-op thread count, then restore it."""
+    if n_threads is None:
+        yield
+        return
+    previous = torch.get_num_threads()
+    torch.set_num_threads(int(n_threads))
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)
+
+
+def _check_ranges(X, max_range, *, name="X"):
+    """Reject NaN and negative ranges; clip ``inf`` / ``> max_range`` to ``max_range``.
+
+    A range of ``inf`` or beyond ``max_range`` is a beam without a return (as
+    in a ROS LaserScan) and is read as ``max_range``.
+    """
+    nan = np.isnan(X)
+    if nan.any():
+        i, k = np.argwhere(nan)[0]
+        raise ValueError(
+            f"Input {name} contains NaN at row {i}, beam {k}. Ranges must be "
+            "numbers; use np.inf (or any value > max_range) for a beam without "
+            "a return."
+        )
+    negative = X < 0
+    if negative.any():
+        i, k = np.argwhere(negative)[0]
+        raise ValueError(
+            f"Negative values in data passed to {name}: row {i}, beam {k} is "
+            f"{X[i, k]:g}. Laser ranges must be >= 0 metres."
+        )
+    return np.minimum(X, max_range)
+
+
+def _fixed_layer(R, max_range, sort=True):
+    """The fixed, non-trainable first layer of the network (Figure 6).
+
+    Parameters
+    ----------
+    R : ndarray of shape (n, m)
+        Ranges in metres, already clipped to ``[0, max_range]``.
+    max_range : float
+        Sensor range used for the scaling.
+    sort : bool, default=True
+        Sort the ranges and the differences (rotation invariance).
+
+    Returns
+    -------
+    F : ndarray of shape (n, 2 m), float64, values in [0, 1]
+        ``[sort(R) / max_range, (sort(D) + max_range) / (2 max_range)]`` with
+        the circular consecutive differences ``D[:, k] = R[:, (k + 1) mod m] -
+        R[:, k]``. Circular differences keep the layer at the input's
+        dimension and make both multisets, hence ``F``, invariant to circular
+        shifts of the beams.
+    """
+    n, m = R.shape
+    # One output array filled in place: no (n, m) temporaries.
+    F = np.empty((n, 2 * m), dtype=np.float64)
+    r, d = F[:, :m], F[:, m:]
+    np.divide(R, max_range, out=r)
+    np.subtract(R[:, 1:], R[:, :-1], out=d[:, : m - 1])
+    np.subtract(R[:, 0], R[:, -1], out=d[:, m - 1])
+    if sort:
+        r.sort(axis=1)
+        d.sort(axis=1)
+    d += max_range
+    d /= 2.0 * max_range
+    return F
+
+
+def _unlabelled_mask(y):
+    """Rows whose label is the semi-supervised marker -1.
+
+    Numeric ``y``: ``y == -1``. Object ``y``: the integer ``-1`` (the
+    convention of :class:`sklearn.semi_supervised.SelfTrainingClassifier`) or
+    the string ``"-1"``. String ``y`` (dtype ``U`` / ``S``): the string
+    ``"-1"``, which is what numpy makes of a ``-1`` in a list of strings.
+    """
+    kind = y.dtype.kind
+    if kind in "biuf":
+        return y == -1
+    if kind == "U":
+        return y == "-1"
+    if kind == "S":
+        return y == b"-1"
+    return np.fromiter(
+        (
+            (isinstance(v, str) and v == "-1")
+            or (not isinstance(v, (str, bytes)) and bool(v == -1))
+            for v in y
+        ),
+        dtype=bool,
+        count=len(y),
+    )
+
+
+class GraphRegularizedSAEClassifier(
+    ClassNamePrefixFeaturesOutMixin, ClassifierMixin, TransformerMixin, BaseEstimator
+):
+    """Graph-regularised stacked autoencoders, a semi-supervised classifier.
+
+    The per-layer learner of Liao et al. (2016), Section IV and Figure 6.
+    Rows are laser scans (ranges in metres); ``y == -1`` marks unlabelled
+    rows, which take part in pretraining and in the graph term.
+
+    The network:
+
+    1. **Fixed layer** (not trained). Ranges are clipped to
+       ``[0, max_range]`` (``inf`` or any value beyond ``max_range`` is a
+       beam without a return and reads as ``max_range``). The circular
+       consecutive differences ``d_k = r_{(k+1) mod m} - r_k`` (m values, the
+       input's dimension) and the ranges are each sorted (rotation
+       invariance; with circular differences, predictions are exactly
+       invariant to circular shifts of the beams) and concatenated, scaled
+       to [0, 1] for the sigmoid units: ``r / max_range`` and
+       ``(d + max_range) / (2 max_range)``. Input dimension ``2 m``. (For a
+       180-degree scan the wrap-around entry ``r_0 - r_{m-1}`` joins the two
+       ends of the field of view: one of the m differences.)
+    2. **Stacked tied-weight sigmoid autoencoders** (eq. 3) of sizes
+       ``hidden_layer_sizes``, pretrained greedily, layer by layer, on all
+       rows by minimising ``J_pre = 1/n sum_i ||h_i - h_hat_i||^2`` (eq. 4,
+       averaged over rows), then the decoders are discarded.
+    3. **Softmax** on the last hidden layer ``h`` (eq. 5).
+    4. **Fine-tuning** of all trainable parameters on
+       ``J_fine = J_label + lambda / n * sum_ij s_ij ||h_i - h_j||^2``
+       (eq. 6): mean cross-entropy over the labelled rows plus the graph
+       term on ``h``, computed over the stored entries of the sparse graph
+       in O(n + E) (see :func:`graph_regularization`; a non-symmetric graph
+       is summed as given, which is the double sum of eq. 6). Its gradient
+       is one sparse Laplacian product, so fits stay bitwise reproducible
+       with several torch threads.
+
+    Every loss also carries ``weight_decay / 2 * sum ||W||^2`` over the
+    weight matrices. The network is trained in float32 through a private
+    :class:`skorch.NeuralNet` (composition: this class is the scikit-learn
+    estimator, skorch runs the training loop) with skorch's validation split
+    disabled and, at full batch, a one-batch iterator instead of skorch's
+    DataLoader. After fitting, the network is stored and evaluated in
+    float64 so that predictions do not depend on how rows are batched.
+
+    Parameters
+    ----------
+    hidden_layer_sizes : tuple of int, default=(100, 24)
+        Sizes of the stacked autoencoders' hidden layers (the paper's).
+        ``transform`` returns the last one.
+    lambda_graph : float, default=1.0
+        Weight ``lambda`` of the graph term (the paper's value). 0 switches
+        it off; so does ``graph=None`` in :meth:`fit`.
+    max_range : float, default=30.0
+        Sensor range in metres (the paper's laser): ranges are clipped to it
+        and scaled by it.
+    sort_beams : bool, default=True
+        Sort the ranges and their differences in the fixed layer, as the
+        paper does, for rotation invariance. False keeps the beam order, for
+        inputs whose order carries the information (with only a few
+        features, sorting can merge distinct inputs: (a, b) and (b, a) give
+        the same fixed-layer output).
+    pretrain_epochs : int, default=10
+        Epochs of pretraining per autoencoder (0 skips pretraining).
+    finetune_epochs : int, default=20
+        Epochs of fine-tuning.
+    optimizer : {"lbfgs", "adam"}, default="lbfgs"
+        ``"lbfgs"``: full-batch L-BFGS with a strong-Wolfe line search
+        (``torch.optim.LBFGS``); one epoch is one L-BFGS step of up to 20
+        iterations, and ``batch_size`` is ignored (as in
+        :class:`~sklearn.neural_network.MLPClassifier`). ``"adam"``: one
+        epoch is one pass over the data in batches of ``batch_size``.
+    learning_rate : float or None, default=None
+        Step size; None means 1.0 for L-BFGS (its initial step, refined by
+        the line search) and 0.01 for Adam.
+    weight_decay : float, default=1e-5
+        L2 penalty ``weight_decay / 2 * sum ||W||^2`` on the weights (not the
+        biases), added to every loss.
+    batch_size : int or None, default=None
+        None = full batch (exact graph term). With Adam and a mini-batch, the
+        graph term of a batch uses the graph entries with both ends in the
+        batch, reweighted so that its expectation is the full term; full
+        batch is recommended.
+    random_state : int, RandomState instance or None, default=None
+        Seeds the weight initialisation and the mini-batch shuffling. A fixed
+        value gives identical predictions on CPU, across processes, for the
+        same number of torch threads.
+    device : str or torch.device, default="cpu"
+        Torch device used for training and prediction.
+    torch_num_threads : int or None, default=None
+        If given, torch's process-global intra-op thread count is set to it
+        during fit, predict and transform and restored afterwards; None
+        leaves torch's setting alone.
+    verbose : int, default=0
+        Verbosity of the skorch training loops (an epoch table per stage).
+
+    Attributes
+    ----------
+    classes_ : ndarray of shape (n_classes,)
+        Labels seen in ``y[y != -1]``.
+    n_features_in_ : int
+        Number of beams per scan seen in fit.
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
+        Names of features seen during fit, when X has string column names.
+    transduction_ : ndarray of shape (n_samples,)
+        Labels of the training rows: the given label where ``y`` is labelled,
+        the prediction where it is -1 (as in
+        :class:`~sklearn.semi_supervised.SelfTrainingClassifier`).
+    history_ : dict of lists
+        Losses per epoch: ``"pretrain_loss"`` (one list per autoencoder),
+        ``"finetune_loss"`` (total, including the L2 penalty),
+        ``"finetune_label_loss"`` and ``"finetune_graph_loss"``. With L-BFGS
+        an epoch's value is the loss at the start of its L-BFGS step.
+    net_ : skorch.NeuralNet
+        The private skorch net that fine-tuned the network; ``net_.module_``
+        is the torch module (float64 after fit). An implementation detail,
+        exposed for inspection.
+
+    See Also
+    --------
+    graph_regularization : The graph term on its own.
+    sklearn.neural_network.MLPClassifier : A supervised network without the
+        fixed layer, the pretraining and the graph term.
+
+    Notes
+    -----
+    Unlabelled rows are marked by ``-1``: in numeric ``y``, the number -1; in
+    an object ``y`` of string labels, the integer -1 (the convention of
+    :class:`~sklearn.semi_supervised.SelfTrainingClassifier`) or the string
+    ``"-1"``; in a string ``y`` (dtype ``U``, which SelfTrainingClassifier
+    rejects) the string ``"-1"``, i.e. what ``np.asarray(["room", -1])``
+    holds. -1 therefore can never be a class.
+
+    ``score`` is scikit-learn's accuracy over all rows given: pass labelled
+    rows only (or use a scorer that ignores -1).
+
+    References
+    ----------
+    Y. Liao, S. Kodagoda, Y. Wang, L. Shi, Y. Liu, "Place classification with
+    a graph regularized deep neural network model", 2016.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import scipy.sparse as sp
+    >>> from sklearn_gvgplace.neural_network import GraphRegularizedSAEClassifier
+    >>> rng = np.random.RandomState(0)
+    >>> X = np.vstack([rng.uniform(1, 3, (20, 16)), rng.uniform(6, 9, (20, 16))])
+    >>> y = np.repeat([0, 1], 20)
+    >>> y[::2] = -1                          # half of the rows unlabelled
+    >>> chain = sp.diags_array([np.ones(39), np.ones(39)], offsets=[1, -1])
+    >>> clf = GraphRegularizedSAEClassifier(
+    ...     hidden_layer_sizes=(16, 4), pretrain_epochs=2, finetune_epochs=5,
+    ...     max_range=10.0, random_state=0,
+    ... ).fit(X, y, graph=chain)
+    >>> clf.classes_
+    array([0, 1])
+    >>> clf.transduction_[:4]
+    array([0, 0, 0, 0])
+    >>> clf.transform(X).shape
+    (40, 4)
+    """
+
+    _parameter_constraints: dict = {
+        "hidden_layer_sizes": ["array-like"],
+        "lambda_graph": [Interval(Real, 0, None, closed="left")],
+        "max_range": [Interval(Real, 0, None, closed="neither")],
+        "sort_beams": ["boolean"],
+        "pretrain_epochs": [Interval(Integral, 0, None, closed="left")],
+        "finetune_epochs": [Interval(Integral, 1, None, closed="left")],
+        "optimizer": [StrOptions({"lbfgs", "adam"})],
+        "learning_rate": [Interval(Real, 0, None, closed="neither"), None],
+        "weight_decay": [Interval(Real, 0, None, closed="left")],
+        "batch_size": [Interval(Integral, 1, None, closed="left"), None],
+        "random_state": ["random_state"],
+        "device": [str, torch.device],
+        "torch_num_threads": [Interval(Integral, 1, None, closed="left"), None],
+        "verbose": ["verbose"],
+    }
+
+    def __init__(
+        self,
+        *,
+        hidden_layer_sizes=(100, 24),
+        lambda_graph=1.0,
+        max_range=30.0,
+        sort_beams=True,
+        pretrain_epochs=10,
+        finetune_epochs=20,
+        optimizer="lbfgs",
+        learning_rate=None,
+        weight_decay=1e-5,
+        batch_size=None,
+        random_state=None,
+        device="cpu",
+        torch_num_threads=None,
+        verbose=0,
+    ):
+        self.hidden_layer_sizes = hidden_layer_sizes
+        self.lambda_graph = lambda_graph
+        self.max_range = max_range
+        self.sort_beams = sort_beams
+        self.pretrain_epochs = pretrain_epochs
+        self.finetune_epochs = finetune_epochs
+        self.optimizer = optimizer
+        self.learning_rate = learning_rate
+        self.weight_decay = weight_decay
+        self.batch_size = batch_size
+        self.random_state = random_state
+        self.device = device
+        self.torch_num_threads = torch_num_threads
+        self.verbose = verbose
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        # Laser ranges: negative values are rejected.
+        tags.input_tags.positive_only = True
+        tags.transformer_tags.preserves_dtype = ["float64"]
+        # Sorted beams merge mirror images such as (a, b) and (b, a): on the
+        # generic 2-feature data of scikit-learn's checks this caps accuracy.
+        tags.classifier_tags.poor_score = bool(self.sort_beams)
+        return tags
+
+    # ------------------------------------------------------------------ fit
+    def _hidden_sizes(self):
+        sizes = np.asarray(self.hidden_layer_sizes).ravel()
+        if (
+            sizes.size == 0
+            or sizes.dtype.kind not in "iuf"
+            or np.any(sizes != np.round(sizes))
+            or np.any(sizes < 1)
+        ):
+            raise ValueError(
+                "hidden_layer_sizes must be a non-empty sequence of positive "
+                f"integers; got {self.hidden_layer_sizes!r}."
+            )
+        return [int(s) for s in sizes]
+
+    def _make_net(self, module, criterion, epochs, n_samples, generator, **kwargs):
+        """A private skorch net over ``module`` (shared, not copied)."""
+        lr = self.learning_rate
+        if lr is None:
+            lr = _DEFAULT_LEARNING_RATE[self.optimizer]
+        if self.optimizer == "lbfgs":
+            optim = dict(
+                optimizer=torch.optim.LBFGS,
+                optimizer__max_iter=LBFGS_ITER_PER_EPOCH,
+                optimizer__history_size=LBFGS_HISTORY_SIZE,
+                optimizer__line_search_fn="strong_wolfe",
+            )
+            full_batch = True
+        else:
+            optim = dict(optimizer=torch.optim.Adam)
+            full_batch = self.batch_size is None or self.batch_size >= n_samples
+        if full_batch:
+            batching = dict(batch_size=-1, iterator_train=OneBatchIterator)
+        else:
+            batching = dict(
+                batch_size=int(self.batch_size),
+                iterator_train=DataLoader,
+                iterator_train__shuffle=True,
+                iterator_train__generator=generator,
+            )
+        return SAENet(
+            module=module,
+            criterion=criterion,
+            lr=lr,
+            max_epochs=epochs,
+            train_split=None,
+            iterator_valid=OneBatchIterator,
+            device=self.device,
+            verbose=self.verbose,
+            l2=self.weight_decay,
+            **optim,
+            **batching,
+            **kwargs,
+        )
+
+    def _dataset(self, F, targets, dtype):
+        X = torch.as_tensor(F, dtype=dtype, device=self.device)
+        return RowDataset(X, targets)
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y, graph=None):
+        """Pretrain on all rows, then fine-tune on the labelled ones and the graph.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_beams)
+            Laser ranges in metres, any number of beams. ``inf`` or a value
+            beyond ``max_range`` means no return; NaN and negative values
+            are rejected.
+        y : array-like of shape (n_samples,)
+            Labels, -1 for unlabelled rows (see Notes of the class).
+        graph : {sparse matrix, sparse array, array-like} of shape \
+                (n_samples, n_samples), default=None
+            Non-negative weights ``s_ij`` between rows (e.g. eq. 7 on the
+            GVG's edges), aligned with X. None switches the graph term off.
+
+        Returns
+        -------
+        self : object
+            Fitted estimator.
+        """
+        hidden = self._hidden_sizes()
+        try:
+            device = torch.device(self.device)
+        except (RuntimeError, TypeError) as exc:
+            raise ValueError(f"device={self.device!r} is not a torch device.") from exc
+        X, y = validate_data(self, X, y, dtype=np.float64, ensure_all_finite=False)
+        R = _check_ranges(X, self.max_range)
+        n_samples = R.shape[0]
+
+        unlabelled = _unlabelled_mask(y)
+        labelled = ~unlabelled
+        if not labelled.any():
+            raise ValueError(
+                "y has no labelled row: every entry is -1 (unlabelled). At least "
+                "one row needs a class label."
+            )
+        check_classification_targets(y[labelled])
+        self.classes_, targets = np.unique(y[labelled], return_inverse=True)
+        target_idx = np.full(n_samples, -1, dtype=np.int64)
+        target_idx[labelled] = targets
+
+        edges = None
+        if graph is not None:
+            coo = _check_graph(graph, n_samples)
+            if self.lambda_graph > 0 and coo.nnz > 0:
+                edges = _GraphEdges(coo, dtype=torch.float32, device=device)
+
+        rng = check_random_state(self.random_state)
+        generator = torch.Generator().manual_seed(
+            int(rng.randint(np.iinfo(np.int32).max))
+        )
+        F = _fixed_layer(R, self.max_range, self.sort_beams)
+        del R
+
+        with _torch_threads(self.torch_num_threads):
+            module = SAEModule(F.shape[1], hidden, len(self.classes_))
+            for enc in module.encoders:
+                # Glorot's bound times 4 for sigmoid units.
+                glorot_init_(enc, rng, gain=4.0)
+            glorot_init_(module.output, rng)
+
+            history = {"pretrain_loss": []}
+            # Training runs in float32; the first autoencoder and the
+            # fine-tuning share this copy of the fixed-layer output.
+            F32 = torch.as_tensor(F, dtype=torch.float32, device=device)
+            H = F32
+            for i, enc in enumerate(module.encoders):
+                losses = []
+                if self.pretrain_epochs > 0:
+                    net = self._make_net(
+                        TiedAutoencoder(enc),
+                        ReconstructionLoss,
+                        self.pretrain_epochs,
+                        n_samples,
+                        generator,
+                    )
+                    net.fit(RowDataset(H, H))
+                    losses = [float(v) for v in net.history[:, "train_loss"]]
+                history["pretrain_loss"].append(losses)
+                if i + 1 < len(module.encoders):
+                    with torch.no_grad():
+                        H = torch.sigmoid(enc(H))
+
+            net = self._make_net(
+                module,
+                FineTuneLoss,
+                self.finetune_epochs,
+                n_samples,
+                generator,
+                criterion__lambda_graph=float(self.lambda_graph),
+                record_parts=True,
+            )
+            net.initialize()
+            net.criterion_.set_graph(edges)
+            targets_t = torch.as_tensor(target_idx, device=device)
+            net.partial_fit(RowDataset(F32, targets_t))
+            del F32, H
+            history["finetune_loss"] = [float(v) for v in net.history[:, "train_loss"]]
+            for part in ("label", "graph"):
+                history[f"finetune_{part}_loss"] = [
+                    float(v) for v in net.history[:, f"train_{part}_loss"]
+                ]
+
+            # Keep no training data or optimiser state in the fitted net, and
+            # evaluate in float64 (batch-independent predictions).
+            net.criterion_.set_graph(None)
+            net.criterion_.last_parts = None
+            net.optimizer_.state.clear()
+            net.module_.double()
+            net.module_.eval()
+            self.net_ = net
+            self.history_ = history
+
+            proba = self._forward(F)[0]
+        self.transduction_ = y.copy()
+        self.transduction_[unlabelled] = self.classes_[proba[unlabelled].argmax(axis=1)]
+        return self
+
+    # -------------------------------------------------------------- predict
+    def _forward(self, F):
+        """Class probabilities and last hidden layer of fixed-layer outputs."""
+        dummy = torch.zeros(F.shape[0], dtype=torch.int64)
+        logits, h = self.net_.forward(self._dataset(F, dummy, torch.float64))
+        proba = torch.softmax(logits, dim=1).numpy()
+        return proba, h.numpy()
+
+    def _features(self, X):
+        check_is_fitted(self)
+        X = validate_data(
+            self, X, dtype=np.float64, ensure_all_finite=False, reset=False
+        )
+        R = _check_ranges(X, self.max_range)
+        return _fixed_layer(R, self.max_range, self.sort_beams)
+
+    def predict_proba(self, X):
+        """Class probabilities of the softmax layer.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_beams)
+            Laser ranges in metres.
+
+        Returns
+        -------
+        proba : ndarray of shape (n_samples, n_classes)
+            Columns in the order of ``classes_``.
+        """
+        F = self._features(X)
+        with _torch_threads(self.torch_num_threads):
+            return self._forward(F)[0]
+
+    def predict(self, X):
+        """Most probable class of each row.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_beams)
+            Laser ranges in metres.
+
+        Returns
+        -------
+        y_pred : ndarray of shape (n_samples,)
+            Labels from ``classes_`` (never -1).
+        """
+        proba = self.predict_proba(X)
+        return self.classes_[proba.argmax(axis=1)]
+
+    def transform(self, X):
+        """Learned features: the last hidden layer ``h`` (24-d by default).
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_beams)
+            Laser ranges in metres.
+
+        Returns
+        -------
+        h : ndarray of shape (n_samples, hidden_layer_sizes[-1])
+            Sigmoid activations in (0, 1), float64.
+        """
+        F = self._features(X)
+        with _torch_threads(self.torch_num_threads):
+            return self._forward(F)[1]
+
+    @property
+    def _n_features_out(self):
+        return self.net_.module_.encoders[-1].out_features

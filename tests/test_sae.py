@@ -1,0 +1,389 @@
+"""Tests of GraphRegularizedSAEClassifier (Liao et al. 2016, Section IV)."""
+
+import pickle
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from sklearn.base import clone
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from sklearn_gvgplace.neural_network import GraphRegularizedSAEClassifier
+from sklearn_gvgplace.neural_network._sae import _fixed_layer, _unlabelled_mask
+
+# Small and single-threaded: fast, and torch's OpenMP threads only slow tiny
+# problems down on a shared 2-core machine.
+FAST = dict(
+    hidden_layer_sizes=(16, 8),
+    pretrain_epochs=2,
+    finetune_epochs=5,
+    max_range=10.0,
+    random_state=0,
+    torch_num_threads=1,
+)
+
+
+def make_scans(n=40, m=12, seed=0):
+    """Two classes of scan-like rows: short ranges (0) and long ones (1)."""
+    rng = np.random.RandomState(seed)
+    y = np.arange(n) % 2
+    X = np.where(y[:, None] == 0, 2.0, 6.0) + rng.uniform(-1, 1, (n, m))
+    return X, y
+
+
+def chain(n):
+    return sp.diags_array([np.ones(n - 1), np.ones(n - 1)], offsets=[1, -1]).tocsr()
+
+
+# sort_beams=False in the checks: scikit-learn's generic data have 2 features,
+# where sorting maps (a, b) and (b, a) to the same input and caps accuracy
+# (the default, sorting, instance declares poor_score for that reason).
+@parametrize_with_checks(
+    [GraphRegularizedSAEClassifier(**FAST, sort_beams=False)],
+    expected_failed_checks=lambda est: {
+        "check_classifiers_classes": (
+            "y == -1 marks unlabelled rows (the semi-supervised convention), so "
+            "-1 cannot be a class label"
+        ),
+        "check_estimators_nan_inf": (
+            "inf in X is a laser beam without a return (as in ROS LaserScan) "
+            "and reads as max_range; NaN is rejected"
+        ),
+    },
+)
+def test_sklearn_compatible(estimator, check):
+    check(estimator)
+
+
+# ---------------------------------------------------------------- fixed layer
+@settings(max_examples=40, deadline=None)
+@given(
+    arrays(
+        np.float64,
+        st.tuples(st.integers(1, 5), st.integers(1, 20)),
+        elements=st.floats(0, 40, allow_nan=False),
+    ),
+    st.integers(-50, 50),
+)
+def test_fixed_layer_invariant_to_circular_shift(X, shift):
+    R = np.minimum(X, 30.0)
+    F = _fixed_layer(R, 30.0)
+    assert F.shape == (X.shape[0], 2 * X.shape[1])
+    assert F.min() >= 0 and F.max() <= 1
+    np.testing.assert_array_equal(F, _fixed_layer(np.roll(R, shift, axis=1), 30.0))
+
+
+def test_fixed_layer_values():
+    R = np.array([[1.0, 4.0, 2.0]])
+    # circular differences: 4-1=3, 2-4=-2, 1-2=-1
+    expected = np.r_[np.array([1, 2, 4]) / 10, (np.array([-2, -1, 3]) + 10) / 20]
+    np.testing.assert_allclose(_fixed_layer(R, 10.0)[0], expected)
+    unsorted = np.r_[np.array([1, 4, 2]) / 10, (np.array([3, -2, -1]) + 10) / 20]
+    np.testing.assert_allclose(_fixed_layer(R, 10.0, sort=False)[0], unsorted)
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    X, y = make_scans()
+    y = y.copy()
+    y[::3] = -1
+    return GraphRegularizedSAEClassifier(**FAST).fit(X, y, graph=chain(len(y))), X, y
+
+
+def test_predictions_invariant_to_circular_shift(fitted):
+    clf, X, _ = fitted
+    np.testing.assert_array_equal(
+        clf.predict_proba(X), clf.predict_proba(np.roll(X, 5, axis=1))
+    )
+
+
+def test_no_return_reads_as_max_range(fitted):
+    clf, X, _ = fitted
+    X_inf = X.copy()
+    X_inf[:, 0] = np.inf
+    X_far = X.copy()
+    X_far[:, 0] = 1e6
+    X_max = X.copy()
+    X_max[:, 0] = clf.max_range
+    expected = clf.predict_proba(X_max)
+    np.testing.assert_array_equal(clf.predict_proba(X_inf), expected)
+    np.testing.assert_array_equal(clf.predict_proba(X_far), expected)
+
+
+@pytest.mark.parametrize(
+    "value, match",
+    [(np.nan, "contains NaN at row 2, beam 3"), (-0.5, "row 2, beam 3 is -0.5")],
+)
+def test_bad_ranges(fitted, value, match):
+    clf, X, y = fitted
+    X_bad = X.copy()
+    X_bad[2, 3] = value
+    with pytest.raises(ValueError, match=match):
+        clone(clf).fit(X_bad, y)
+    with pytest.raises(ValueError, match=match):
+        clf.predict(X_bad)
+
+
+# ------------------------------------------------------------ fit interface
+def test_fitted_attributes(fitted):
+    clf, X, y = fitted
+    np.testing.assert_array_equal(clf.classes_, [0, 1])
+    assert clf.n_features_in_ == X.shape[1]
+    # Given labels are kept; unlabelled rows get predictions.
+    labelled = y != -1
+    np.testing.assert_array_equal(clf.transduction_[labelled], y[labelled])
+    np.testing.assert_array_equal(
+        clf.transduction_[~labelled], clf.predict(X[~labelled])
+    )
+    h = clf.transform(X)
+    assert h.shape == (len(X), 8) and h.dtype == np.float64
+    assert np.all((h > 0) & (h < 1))
+    names = clf.get_feature_names_out()
+    assert len(names) == 8
+    assert names[0] == "graphregularizedsaeclassifier0"
+    proba = clf.predict_proba(X)
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0)
+
+
+def test_history(fitted):
+    clf, *_ = fitted
+    hist = clf.history_
+    assert [len(v) for v in hist["pretrain_loss"]] == [2, 2]
+    for key in ("finetune_loss", "finetune_label_loss", "finetune_graph_loss"):
+        assert len(hist[key]) == 5
+        assert np.all(np.isfinite(hist[key]))
+    for losses in hist["pretrain_loss"]:
+        assert losses[-1] < losses[0]
+    assert hist["finetune_loss"][-1] < hist["finetune_loss"][0]
+    assert max(hist["finetune_graph_loss"]) > 0
+
+
+@settings(max_examples=6, deadline=None)
+@given(
+    labels=st.lists(st.sampled_from([0, 3, 7, -1]), min_size=8, max_size=16).filter(
+        lambda v: any(u != -1 for u in v)
+    ),
+    as_str=st.booleans(),
+)
+def test_predictions_lie_in_classes(labels, as_str):
+    y = np.asarray(labels)
+    if as_str:
+        y = np.array([str(v) for v in labels])  # "-1" marks unlabelled rows
+    X = np.random.RandomState(len(y)).uniform(0, 9, (len(y), 6))
+    clf = GraphRegularizedSAEClassifier(
+        **{**FAST, "pretrain_epochs": 1, "finetune_epochs": 1}
+    ).fit(X, y)
+    expected = np.unique(y[_unlabelled_mask(y) == 0])
+    np.testing.assert_array_equal(clf.classes_, expected)
+    assert "-1" not in clf.classes_.astype(str)
+    assert set(clf.predict(X)) <= set(clf.classes_)
+    assert set(clf.transduction_) <= set(clf.classes_)
+
+
+@pytest.mark.parametrize(
+    "y",
+    [
+        np.array(["room", "corridor", "-1", "room"]),
+        np.array(["room", "corridor", -1, "room"], dtype=object),
+        np.array(["room", "corridor", "-1", "room"], dtype=object),
+    ],
+)
+def test_string_labels(y):
+    X = np.array([[1.0, 1.0, 1.5], [9.0, 1.0, 9.0], [1.0, 1.2, 1.4], [1.5, 1.0, 1]])
+    clf = GraphRegularizedSAEClassifier(**FAST).fit(X, y)
+    assert list(clf.classes_) == ["corridor", "room"]
+    assert clf.predict(X).dtype == clf.classes_.dtype
+    assert clf.transduction_[2] in ("corridor", "room")
+
+
+def test_unlabelled_mask():
+    np.testing.assert_array_equal(_unlabelled_mask(np.array([-1, 0, 2])), [1, 0, 0])
+    np.testing.assert_array_equal(
+        _unlabelled_mask(np.array([-1.0, 1.0])), [True, False]
+    )
+    np.testing.assert_array_equal(
+        _unlabelled_mask(np.array(["a", "-1"])), [False, True]
+    )
+    np.testing.assert_array_equal(
+        _unlabelled_mask(np.array(["a", -1, "-1", None], dtype=object)),
+        [False, True, True, False],
+    )
+
+
+def test_errors():
+    X, y = make_scans(n=10)
+    clf = GraphRegularizedSAEClassifier(**FAST)
+    with pytest.raises(ValueError, match="no labelled row"):
+        clf.fit(X, np.full(10, -1))
+    with pytest.raises(ValueError, match=r"graph has shape \(9, 9\) but X has 10"):
+        clf.fit(X, y, graph=chain(9))
+    bad = chain(10).tolil()
+    bad[3, 4] = -2.0
+    with pytest.raises(ValueError, match=r"negative weight -2 at entry \(3, 4\)"):
+        clf.fit(X, y, graph=bad)
+    with pytest.raises(ValueError, match="hidden_layer_sizes"):
+        clone(clf).set_params(hidden_layer_sizes=(4, 0)).fit(X, y)
+    with pytest.raises(ValueError, match="device"):
+        clone(clf).set_params(device="no-such-device").fit(X, y)
+
+
+def test_lambda_zero_equals_no_graph():
+    X, y = make_scans(n=20)
+    y[::2] = -1
+    a = GraphRegularizedSAEClassifier(**FAST, lambda_graph=0.0).fit(X, y, chain(20))
+    b = GraphRegularizedSAEClassifier(**FAST).fit(X, y)
+    np.testing.assert_array_equal(a.predict_proba(X), b.predict_proba(X))
+    assert a.history_["finetune_graph_loss"] == [0.0] * 5
+
+
+def test_adam_minibatches_with_unlabelled_batches():
+    # Two labelled rows among 40 and batches of 4: most batches have no
+    # labelled row, which must not produce NaN.
+    X, y = make_scans(n=40)
+    y = np.full(40, -1)
+    y[[0, 1]] = [0, 1]
+    params = {**FAST, "optimizer": "adam", "batch_size": 4, "finetune_epochs": 3}
+    clf = GraphRegularizedSAEClassifier(**params).fit(X, y, graph=chain(40))
+    for losses in [*clf.history_["pretrain_loss"], clf.history_["finetune_loss"]]:
+        assert np.all(np.isfinite(losses))
+    again = GraphRegularizedSAEClassifier(**params).fit(X, y, graph=chain(40))
+    np.testing.assert_array_equal(clf.predict_proba(X), again.predict_proba(X))
+
+
+# ------------------------------------------------- persistence, threads, seeds
+def test_pickle_and_clone(fitted):
+    clf, X, _ = fitted
+    restored = pickle.loads(pickle.dumps(clf))
+    np.testing.assert_array_equal(restored.predict_proba(X), clf.predict_proba(X))
+    np.testing.assert_array_equal(restored.transform(X), clf.transform(X))
+    # the fitted net keeps neither the training graph nor L-BFGS state
+    assert restored.net_.criterion_.graph is None
+    assert len(restored.net_.optimizer_.state) == 0
+    fresh = clone(clf)
+    assert fresh.get_params() == clf.get_params()
+    assert not hasattr(fresh, "net_")
+
+
+def test_torch_threads_set_and_restored(monkeypatch, fitted):
+    _, X, y = fitted
+    calls = []
+    real = torch.set_num_threads
+    monkeypatch.setattr(torch, "set_num_threads", lambda n: (calls.append(n), real(n)))
+    before = torch.get_num_threads()
+    params = {**FAST, "torch_num_threads": None}
+    clf = GraphRegularizedSAEClassifier(**params).fit(X, y)
+    clf.predict(X)
+    assert calls == []
+    clf.set_params(torch_num_threads=1).fit(X, y)
+    clf.predict(X)
+    assert calls == [1, before, 1, before]
+    assert torch.get_num_threads() == before
+
+
+@pytest.mark.parametrize("batch_size", [None, 8])
+def test_torch_global_rng_untouched(batch_size):
+    # All randomness comes from random_state, none from torch's global RNG.
+    X, y = make_scans(n=30)
+    state = torch.get_rng_state()
+    params = {**FAST, "optimizer": "adam", "batch_size": batch_size}
+    a = GraphRegularizedSAEClassifier(**params).fit(X, y)
+    assert torch.equal(state, torch.get_rng_state())
+    torch.manual_seed(123)  # a different global state changes nothing
+    b = GraphRegularizedSAEClassifier(**params).fit(X, y)
+    np.testing.assert_array_equal(a.predict_proba(X), b.predict_proba(X))
+
+
+REPRO_SCRIPT = textwrap.dedent(
+    """
+    import numpy as np
+    import scipy.sparse as sp
+    from sklearn_gvgplace.neural_network import GraphRegularizedSAEClassifier
+    rng = np.random.RandomState(0)
+    X = rng.uniform(0, 9, (60, 10))
+    y = np.arange(60) % 3
+    y[::4] = -1
+    graph = sp.random_array((60, 60), density=0.1, random_state=rng)
+    clf = GraphRegularizedSAEClassifier(
+        hidden_layer_sizes=(16, 8), pretrain_epochs=2, finetune_epochs=5,
+        max_range=10.0, random_state=42, torch_num_threads=2,
+    ).fit(X, y, graph=graph)
+    print(clf.predict_proba(X).tobytes().hex())
+    """
+)
+
+
+def test_reproducible_across_processes():
+    out = subprocess.run(
+        [sys.executable, "-c", REPRO_SCRIPT],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    ns = {}
+    exec(REPRO_SCRIPT.replace("print(", "result = ("), ns)
+    assert out == ns["result"]
+    # and a different seed gives a different model
+    ns2 = {}
+    other = REPRO_SCRIPT.replace("random_state=42", "random_state=7")
+    exec(other.replace("print(", "result = ("), ns2)
+    assert ns2["result"] != ns["result"]
+
+
+# ------------------------------------------------------------------ learning
+def make_graph_problem(seed, n_per=30, m=16):
+    """Labelled rows alone point the wrong way; the graph points the right way.
+
+    Each scan has m/2 beams at level ``a`` and m/2 at ``10 + b`` (so sorting
+    keeps the two apart). Labelled clusters A1 = (2, 4) -> 0, B1 = (6, 4) -> 1
+    differ in ``a`` only, so from them ``a`` decides; the unlabelled clusters
+    A2 = (4.6, 2) -> 0 and B2 = (3.4, 6) -> 1 lie on the wrong side of that
+    boundary. The graph links every A2 row to an A1 row and every B2 row to
+    a B1 row; with it the classes are separable (a + b < 8 or > 8).
+    """
+    rng = np.random.RandomState(seed)
+    clusters = [(2.0, 4.0, 0, True), (6.0, 4.0, 1, True)]
+    clusters += [(4.6, 2.0, 0, False), (3.4, 6.0, 1, False)]
+    X, y, labelled = [], [], []
+    for a, b, cls, lab in clusters:
+        for _ in range(n_per):
+            la, lb = a + rng.normal(0, 0.2), b + rng.normal(0, 0.2)
+            r = np.r_[np.full(m // 2, la), np.full(m - m // 2, 10 + lb)]
+            r += rng.normal(0, 0.05, m)
+            X.append(np.roll(r, rng.randint(m)))
+            y.append(cls)
+            labelled.append(lab)
+    X, y, labelled = np.asarray(X), np.asarray(y), np.asarray(labelled)
+    block = np.arange(n_per)
+    rows = np.r_[2 * n_per + block, 3 * n_per + block]
+    cols = np.r_[rng.choice(block, n_per), n_per + rng.choice(block, n_per)]
+    S = sp.coo_array((np.ones(len(rows)), (rows, cols)), shape=(len(y),) * 2)
+    return X, y, labelled, (S + S.T).tocsr()
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_graph_term_helps_when_labels_are_ambiguous(seed):
+    X, y, labelled, S = make_graph_problem(seed)
+    y_train = np.where(labelled, y, -1)
+    acc = {}
+    for lam in (0.0, 1.0):
+        clf = GraphRegularizedSAEClassifier(
+            hidden_layer_sizes=(32, 8),
+            lambda_graph=lam,
+            max_range=20.0,
+            pretrain_epochs=3,
+            finetune_epochs=10,
+            random_state=seed,
+            torch_num_threads=1,
+        ).fit(X, y_train, graph=S)
+        acc[lam] = np.mean(clf.transduction_[~labelled] == y[~labelled])
+        # the labelled rows are learnt either way
+        assert np.mean(clf.predict(X[labelled]) == y[labelled]) == 1.0
+    assert acc[1.0] >= 0.9
+    assert acc[1.0] - acc[0.0] >= 0.5
