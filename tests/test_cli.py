@@ -1,0 +1,89 @@
+"""The gvgplace command line: demo, classify, building; safe output writing."""
+
+import json
+
+import joblib
+import numpy as np
+import pytest
+from PIL import Image
+
+from sklearn_gvgplace import NodeTable, make_gvg_pipeline
+from sklearn_gvgplace._cli import main
+from sklearn_gvgplace.datasets import make_office_building
+
+
+def test_building_writes_a_png(tmp_path, capsys):
+    out = tmp_path / "b.png"
+    assert main(["building", "--scale", "0.3", "--out", str(out)]) == 0
+    assert Image.open(out).format == "PNG"
+    assert "GVG nodes" in capsys.readouterr().out
+    with pytest.raises(SystemExit, match="exists"):
+        main(["building", "--scale", "0.3", "--out", str(out)])
+
+
+def test_demo_quick_end_to_end(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["demo", "--quick", "--quiet", "--out", str(out)]) == 0
+    tables = capsys.readouterr().out
+    assert "Multi-layer results trained on" in tables and "SPCoGVG" in tables
+    record = json.loads((out / "results.json").read_text())
+    assert record["parameters"]["quick"] is True
+    assert {"versions", "wall_time_s", "runs", "layer_sizes"} <= set(record)
+    run = record["runs"][0]
+    for key in ("L1 lambda=0", "L3 lambda=1", "fused lambda=1", "SVM", "AdaBoost"):
+        assert 0 <= run["average"][key] <= 1
+    names = {p.name for p in out.iterdir()}
+    assert {
+        "results.json",
+        "results.md",
+        "fig3_layers.png",
+        "fig4_fused_scan.png",
+    } <= names
+    assert any(n.startswith("fig7_") for n in names)
+    assert any(n.startswith("confusion_") for n in names)
+    assert not [n for n in names if n.endswith(".tmp")]
+    # An existing output folder is never overwritten silently.
+    with pytest.raises(SystemExit, match="--force"):
+        main(["demo", "--quick", "--quiet", "--out", str(out)])
+
+
+def write_ros_map(folder, grid):
+    """A ROS map_server YAML + PGM of an OccupancyGrid."""
+    pixels = np.where(grid.occupied, 0, np.where(grid.unknown, 205, 254))
+    Image.fromarray(pixels.astype(np.uint8)).save(folder / "map.pgm")
+    (folder / "map.yaml").write_text(
+        "image: map.pgm\n"
+        f"resolution: {grid.resolution}\n"
+        f"origin: [{grid.origin[0]}, {grid.origin[1]}, 0.0]\n"
+        "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    return folder / "map.yaml"
+
+
+def test_classify_a_ros_map_with_a_saved_model(tmp_path, capsys):
+    g = make_office_building(scale=0.3, random_state=1)
+    yaml_path = write_ros_map(tmp_path, g.grid)
+    X = NodeTable.from_graphs([make_office_building(scale=0.3, random_state=2)])
+    model = make_gvg_pipeline(
+        n_layers=2,
+        random_state=0,
+        hidden_layer_sizes=(16, 8),
+        pretrain_epochs=1,
+        finetune_epochs=3,
+    ).fit(X, X.labels)
+    joblib.dump(model, tmp_path / "model.joblib")
+    out = tmp_path / "out"
+    args = ["classify", str(yaml_path), "--model", str(tmp_path / "model.joblib")]
+    assert main([*args, "--out", str(out), "--quiet"]) == 0
+    lines = (out / "labels.csv").read_text().splitlines()
+    assert lines[0] == "node,x,y,label,class"
+    labels = {int(line.split(",")[3]) for line in lines[1:]}
+    assert labels <= {1, 2, 3} and len(lines) > 20
+    assert Image.open(out / "labels.png").format == "PNG"
+
+
+def test_classify_rejects_unknown_inputs(tmp_path):
+    bogus = tmp_path / "map.txt"
+    bogus.write_text("hello")
+    with pytest.raises(SystemExit, match="neither a ROS map YAML"):
+        main(["classify", str(bogus), "--out", str(tmp_path / "o"), "--quiet"])
