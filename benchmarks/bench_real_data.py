@@ -24,12 +24,15 @@ from sklearn_gvgplace.experiments import format_tables, run_paper_protocol
 DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
 
-def ceiling(graphs, train_names):
-    """Share of labelled test nodes whose class occurs in the training maps."""
+def ceilings(graphs, train_names):
+    """Per test map, the share of labelled nodes whose class occurs in training."""
     train = {c for g in graphs if g.name in train_names for c in np.unique(g.labels)}
-    test = np.concatenate([g.labels for g in graphs if g.name not in train_names])
-    test = test[test != -1]
-    return np.isin(test, list(train)).mean()
+    out = {}
+    for g in graphs:
+        if g.name not in train_names:
+            test = g.labels[g.labels != -1]
+            out[g.name] = np.isin(test, list(train)).mean()
+    return out
 
 
 def run(title, graphs, train_maps, args):
@@ -46,9 +49,12 @@ def run(title, graphs, train_maps, args):
     for g in graphs:
         print(f"- {g.name}: {g.n_nodes} nodes, labels {g.class_counts()}")
     for train in train_maps:
+        reach = ", ".join(
+            f"{name} {100 * v:.2f}%" for name, v in ceilings(graphs, train).items()
+        )
         print(
-            f"- trained on {' + '.join(train)}: best reachable accuracy "
-            f"{100 * ceiling(graphs, train):.2f}% (classes absent from training)"
+            f"- trained on {' + '.join(train)}: best reachable accuracy per test "
+            f"map (classes absent from training cannot be named): {reach}"
         )
     print(f"- layers: {results['layer_sizes']} nodes; wall time {elapsed:.1f} s\n")
     print(format_tables(results))

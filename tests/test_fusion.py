@@ -174,3 +174,30 @@ def test_array_input_reduces_to_the_base_estimator():
     fuser = ConfidenceTreeFuser(LogisticRegression()).fit(X, y)
     np.testing.assert_array_equal(fuser.predict(X), base.predict(X))
     np.testing.assert_allclose(fuser.predict_proba(X), base.predict_proba(X))
+
+
+def test_metadata_routing_of_fit_parameters():
+    from sklearn import config_context
+    from sklearn.model_selection import GridSearchCV
+    from sklearn.pipeline import Pipeline
+
+    rng = np.random.default_rng(1)
+    X = rng.normal(size=(80, 3))
+    y = (X[:, 0] + 0.3 * rng.normal(size=80) > 0).astype(int)
+    weights = np.where(y == 1, 5.0, 0.2)
+    with config_context(enable_metadata_routing=True):
+        base = LogisticRegression().set_fit_request(sample_weight=True)
+        fuser = ConfidenceTreeFuser(base).fit(X, y, sample_weight=weights)
+        direct = LogisticRegression().fit(X, y, sample_weight=weights)
+        np.testing.assert_allclose(fuser.estimators_[0].coef_, direct.coef_, rtol=1e-6)
+        # Unrequested metadata is an error, not silently dropped.
+        with pytest.raises(Exception, match="sample_weight"):
+            ConfidenceTreeFuser(LogisticRegression()).fit(X, y, sample_weight=weights)
+        # Pipeline.score under GridSearchCV needs the self request.
+        pipe = Pipeline([("fuse", ConfidenceTreeFuser(LogisticRegression()))])
+        search = GridSearchCV(pipe, {"fuse__use_completeness": [True, False]}, cv=3)
+        search.fit(X, y)
+        assert np.isfinite(search.best_score_)
+    # Without routing, parameters go to the base estimator as they are.
+    fuser = ConfidenceTreeFuser(LogisticRegression()).fit(X, y, sample_weight=weights)
+    np.testing.assert_allclose(fuser.estimators_[0].coef_, direct.coef_, rtol=1e-6)
