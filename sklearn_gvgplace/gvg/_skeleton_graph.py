@@ -14,6 +14,15 @@ from scipy.sparse import csgraph
 
 
 @numba.njit(cache=True)
+def _next_pixel(indptr, indices, data, cur, prev):  # pragma: no cover - compiled
+    """The neighbour of degree-2 pixel ``cur`` that is not ``prev``, and its step."""
+    a = indptr[cur]
+    if indices[a] == prev:
+        return indices[a + 1], data[a + 1]
+    return indices[a], data[a]
+
+
+@numba.njit(cache=True)
 def _trace_branches(indptr, indices, data):  # pragma: no cover - compiled
     """Trace every branch of a symmetric pixel graph.
 
@@ -67,13 +76,7 @@ def _trace_branches(indptr, indices, data):  # pragma: no cover - compiled
                 if deg[cur] != 2:
                     break
                 visited[cur] = True
-                a = indptr[cur]
-                if indices[a] == prev:
-                    nxt = indices[a + 1]
-                    w = data[a + 1]
-                else:
-                    nxt = indices[a]
-                    w = data[a]
+                nxt, w = _next_pixel(indptr, indices, data, cur, prev)
                 prev = cur
                 cur = nxt
             nb += 1
@@ -97,13 +100,7 @@ def _trace_branches(indptr, indices, data):  # pragma: no cover - compiled
             if cur == s:
                 break
             visited[cur] = True
-            a = indptr[cur]
-            if indices[a] == prev:
-                nxt = indices[a + 1]
-                w = data[a + 1]
-            else:
-                nxt = indices[a]
-                w = data[a]
+            nxt, w = _next_pixel(indptr, indices, data, cur, prev)
             prev = cur
             cur = nxt
         nb += 1
