@@ -6,12 +6,15 @@ class counts, and the generation time, split into the floor plan (layout,
 doors, rasterising, furniture, noise) and the whole call (GVG extraction and
 scan simulation included). Then the floor-plan rasteriser against a naive
 reference in the same process: a full-grid point-in-rectangle test per space
-and per door, which must give the same free-space mask.
+and per door, which must give the same free-space mask. Then the buildings of
+``make_buildings(variety="realistic")`` (all eight styles, empty to packed
+furniture, scanned-map artefacts, 0.025-0.1 m cells): their time per building,
+serial and with ``n_jobs`` processes (which must give the same buildings).
 
 Usage::
 
     python benchmarks/bench_synthetic.py [--n-buildings 6] [--scale 1.0]
-        [--seed 0] [--png buildings.png]
+        [--seed 0] [--png buildings.png] [--n-realistic 12] [--n-jobs 2]
 
 ``--png`` also writes a figure of the buildings with their labelled GVGs
 (needs matplotlib).
@@ -24,7 +27,11 @@ import numpy as np
 from scipy import ndimage
 from sklearn.utils import check_random_state
 
-from sklearn_gvgplace.datasets import BUILDING_STYLES, make_office_building
+from sklearn_gvgplace.datasets import (
+    BUILDING_STYLES,
+    make_buildings,
+    make_office_building,
+)
 from sklearn_gvgplace.datasets._floorplan import rasterise
 from sklearn_gvgplace.datasets._synthetic import _SEED_MAX, _generate
 
@@ -72,6 +79,13 @@ def main(argv=None):
     parser.add_argument("--scale", type=float, default=1.0)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--png", default=None)
+    parser.add_argument(
+        "--n-realistic",
+        type=int,
+        default=12,
+        help="buildings of variety='realistic' to time (0 skips)",
+    )
+    parser.add_argument("--n-jobs", type=int, default=2)
     args = parser.parse_args(argv)
 
     # Warm-up: numba kernels of the ray caster load from their cache.
@@ -154,9 +168,87 @@ def main(argv=None):
         f"identical: {same}"
     )
 
+    if args.n_realistic > 0:
+        _realistic(args)
+
     if args.png:
         _figure(graphs, args.png)
         print(f"wrote {args.png}")
+
+
+def _realistic(args):
+    """Time per building of ``make_buildings(variety="realistic")``."""
+    from sklearn_gvgplace.datasets._synthetic import _plan_buildings
+
+    n = args.n_realistic
+    seeds = building_seeds(n, args.seed)
+    jobs = _plan_buildings(n, seeds, "realistic", args.scale, {})
+    print(
+        f"\nmake_buildings({n}, variety='realistic', scale={args.scale}, "
+        f"random_state={args.seed})"
+    )
+    header = (
+        f"{'building':26s} {'res m':>6s} {'furn.':>5s} {'artef.':>6s} "
+        f"{'grid':>11s} {'nodes':>6s} {'class 1':>7s} {'class 2':>7s} "
+        f"{'class 3':>7s} {'s':>6s}"
+    )
+    print(header)
+    print("-" * len(header))
+    graphs, times = [], []
+    for style, params in jobs:
+        t0 = time.perf_counter()
+        g = make_office_building(style, **params)
+        times.append(time.perf_counter() - t0)
+        graphs.append(g)
+        counts = g.class_counts()
+        art = np.mean(list(params["artefacts"].values()))
+        shape = f"{g.grid.shape[0]}x{g.grid.shape[1]}"
+        print(
+            f"{g.name:26s} {params['resolution']:6.3f} {params['furniture']:5.2f} "
+            f"{art:6.2f} {shape:>11s} {g.n_nodes:6d} {counts.get(1, 0):7d} "
+            f"{counts.get(2, 0):7d} {counts.get(3, 0):7d} {times[-1]:6.2f}"
+        )
+    by_res = {}
+    for (_, params), t in zip(jobs, times):
+        by_res.setdefault(params["resolution"], []).append(t)
+    print("-" * len(header))
+    print(
+        f"realistic variety: {sum(times):.2f} s serial, {np.mean(times):.2f} s per "
+        f"building ("
+        + ", ".join(
+            f"{r:g} m: {np.mean(ts):.2f} s x {len(ts)}"
+            for r, ts in sorted(by_res.items())
+        )
+        + ")"
+    )
+    t0 = time.perf_counter()
+    same = make_buildings(
+        n, variety="realistic", scale=args.scale, random_state=args.seed
+    )
+    t_serial = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    par = make_buildings(
+        n,
+        variety="realistic",
+        scale=args.scale,
+        random_state=args.seed,
+        n_jobs=args.n_jobs,
+    )
+    t_par = time.perf_counter() - t0
+    identical = all(
+        np.array_equal(a.scans, b.scans)
+        and np.array_equal(a.grid.data, b.grid.data)
+        and np.array_equal(a.labels, b.labels)
+        for a, b in zip(graphs, same)
+    ) and all(
+        np.array_equal(a.scans, b.scans) and np.array_equal(a.grid.data, b.grid.data)
+        for a, b in zip(same, par)
+    )
+    print(
+        f"make_buildings: serial {t_serial:.2f} s ({t_serial / n:.2f} s per "
+        f"building), n_jobs={args.n_jobs} {t_par:.2f} s ({t_par / n:.2f} s per "
+        f"building, process start-up included); identical: {identical}"
+    )
 
 
 def _figure(graphs, path):

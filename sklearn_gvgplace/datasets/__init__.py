@@ -11,9 +11,17 @@ from ._cold import (
 )
 from ._labelled_grid import LABELLED_GRID_CODES, MOZOS_CLASS_NAMES, load_labelled_grid
 from ._ros import RosMap, read_ros_map
-from ._synthetic import BUILDING_STYLES, make_buildings, make_office_building
+from ._synthetic import (
+    ALL_BUILDING_STYLES,
+    ARTEFACT_KINDS,
+    BUILDING_STYLES,
+    make_buildings,
+    make_office_building,
+)
 
 __all__ = [
+    "ALL_BUILDING_STYLES",
+    "ARTEFACT_KINDS",
     "BUILDING_STYLES",
     "COLD_CATEGORIES",
     "COLD_PAPER_CLASSES",

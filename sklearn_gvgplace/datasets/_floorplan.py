@@ -46,6 +46,8 @@ ROOM_TYPES = {
     # Labs have double doors, open labs a wide opening instead of a door.
     "lab": RoomType(GROUP, (50.0, 200.0), (6.0, 22.0), (1.6, 2.2)),
     "open_lab": RoomType(GROUP, (60.0, 200.0), (7.0, 22.0), (2.5, 5.0)),
+    # Open-plan office space (desk clusters for many people): wide openings.
+    "open_office": RoomType(GROUP, (80.0, 400.0), (8.0, 40.0), (3.0, 8.0)),
     "lounge": RoomType(CORRIDOR, (12.0, 45.0), (3.0, 8.0), None),
     "alcove": RoomType(CORRIDOR, (0.0, 0.0), (2.0, 3.4), None),
     "corridor": RoomType(CORRIDOR, (0.0, 0.0), (1.5, 3.0), None),
@@ -84,8 +86,35 @@ MIX_LABS = {
     "double_office": 1.0,
     "lounge": 0.8,
 }
+MIX_OPEN = {
+    "meeting": 3.0,
+    "office": 3.0,
+    "double_office": 1.5,
+    "kitchen": 1.0,
+    "printer": 1.0,
+}
 MIX_BACK = {"office": 3.0, "double_office": 1.0, "printer": 1.0, "kitchen": 1.0}
 MIX_END = {"lab": 2.0, "meeting": 2.0, "double_office": 0.4}
+
+#: Areas (m^2) of real rooms for ``room_sizes="real"``: the median and the
+#: standard deviation of the log-normal each kind's area is drawn from, before
+#: it is clipped to the kind's range in ``ROOM_TYPES`` (single offices mostly
+#: 10-16 m^2, double offices 21-27, meeting rooms 20-60 with a tail to 100,
+#: labs 60-130 with a tail to 200).
+REAL_AREAS = {
+    "office": (12.5, 0.22),
+    "double_office": (24.0, 0.12),
+    "kitchen": (12.0, 0.3),
+    "bathroom": (15.0, 0.3),
+    "printer": (8.0, 0.3),
+    "stairwell": (18.0, 0.2),
+    "elevator": (14.0, 0.25),
+    "meeting": (32.0, 0.45),
+    "lab": (85.0, 0.35),
+    "open_lab": (110.0, 0.35),
+    "open_office": (160.0, 0.4),
+    "lounge": (22.0, 0.35),
+}
 
 SIDES = ("W", "S", "E", "N")
 _OPPOSITE = {"W": "E", "E": "W", "S": "N", "N": "S"}
@@ -159,6 +188,7 @@ class FloorPlan:
     furniture: list = field(default_factory=list)  # shapes in metres
     style: str = ""
     exterior_wall: int = 5  # cells
+    room_sizes: str = "uniform"  # "uniform" (log-uniform) or "real"
 
     def snap(self, v):
         """Metres to whole cells."""
@@ -182,16 +212,24 @@ class FloorPlan:
 
 
 # --------------------------------------------------------------------- filling
-def _room_width(kind, depth_m, rng):
-    """Width along the door side (m) of a room of ``kind`` in a strip this deep."""
+def _room_width(kind, depth_m, rng, sizes="uniform"):
+    """Width along the door side (m) of a room of ``kind`` in a strip this deep.
+
+    ``sizes="uniform"`` draws the area log-uniformly from the kind's range;
+    ``"real"`` from the log-normal of ``REAL_AREAS``, clipped to the range.
+    """
     rt = ROOM_TYPES[kind]
     if kind == "shaft":
         return 0.0
     if kind == "alcove":
         return rng.uniform(*rt.width)
-    # Log-uniform: small rooms of each kind are more common than large ones,
-    # which lets the sizes of classes 1 and 2 overlap.
-    area = float(np.exp(rng.uniform(*np.log(rt.area))))
+    if sizes == "real" and kind in REAL_AREAS:
+        median, sigma = REAL_AREAS[kind]
+        area = float(np.clip(median * np.exp(sigma * rng.standard_normal()), *rt.area))
+    else:
+        # Log-uniform: small rooms of each kind are more common than large
+        # ones, which lets the sizes of classes 1 and 2 overlap.
+        area = float(np.exp(rng.uniform(*np.log(rt.area))))
     return float(np.clip(area / depth_m, *rt.width))
 
 
@@ -249,7 +287,10 @@ def fill_strip(
                 kind = "printer" if remaining >= min_w else "shaft"
             if kind in ("alcove", "lounge") and depth_m < 2.5:
                 kind = "office"
-            w = plan.snap(_room_width(kind, depth_m, rng)) if fits else remaining
+            if fits:
+                w = plan.snap(_room_width(kind, depth_m, rng, plan.room_sizes))
+            else:
+                w = remaining
             if first and min_first > 0:
                 w = max(w, plan.snap(min_first))
             if remaining - w < last_w:
@@ -281,15 +322,93 @@ def fill_strip(
                     room_ok = (hi - lo) * res >= 2.0 and (depth - deep) * res >= 2.4
                     plan.add("printer" if room_ok else "shaft", back, door_side)
                 continue
+        if plan.room_sizes == "real" and kind == "office":
+            # A single office that came out too big is a double office.
+            if (hi - lo) * res * depth_m > 24.0:
+                kind = "double_office"
         small = ROOM_TYPES[kind].label == ROOM and kind not in ("stairwell", "elevator")
-        if small and depth_m > 8.0 and rng.random() < 0.8:
+        suite_depth = 8.0 if plan.room_sizes != "real" else 7.0
+        if small and depth_m > suite_depth and rng.random() < 0.8:
             # A deep strip holds a suite: a room at the corridor and one behind
             # it, reached through the first.
             front = plan.snap(rng.uniform(3.5, min(5.5, depth_m - 3.0)))
             plan.add(kind, sub(0, front), door_side)
-            plan.add(_pick(MIX_BACK, rng), sub(front, depth), door_side)
+            back = _pick(MIX_BACK, rng)
+            if plan.room_sizes == "real" and back == "office":
+                if (hi - lo) * (depth - front) * res * res > 24.0:
+                    back = "double_office"
+            plan.add(back, sub(front, depth), door_side)
             continue
         plan.add(kind, sub(0, depth), door_side)
+
+
+#: Rooms of a modular strip: kind -> (weight, fewest modules, most modules).
+MODULE_MIX = {
+    "office": (10.0, 1, 1),
+    "double_office": (4.0, 2, 2),
+    "meeting": (1.6, 2, 5),
+    "lab": (0.5, 4, 8),
+    "kitchen": (0.8, 1, 2),
+    "bathroom": (0.8, 1, 2),
+    "printer": (0.6, 1, 1),
+    "stairwell": (0.4, 2, 2),
+    "elevator": (0.3, 2, 2),
+}
+
+
+def fill_modules(plan, rect, door_side, rng, module, mix=None):
+    """Partition a block into rooms of whole structural modules.
+
+    Buildings with a double-loaded corridor are planned on a grid: every room
+    is one or more modules (a window axis, ``module`` metres) wide along its
+    ``door_side``. Each room spans the block's depth; its kind and number of
+    modules come from ``mix`` (``MODULE_MIX`` by default). The last room takes
+    whatever is left over.
+    """
+    mix = MODULE_MIX if mix is None else mix
+    i0, j0, i1, j1 = rect
+    along_x = door_side in ("N", "S")
+    a0, a1 = (i0, i1) if along_x else (j0, j1)
+    if a1 - a0 <= 0 or (j1 - j0 if along_x else i1 - i0) <= 0:
+        return
+    kinds = list(mix)
+    p = np.array([mix[k][0] for k in kinds], dtype=float)
+    p /= p.sum()
+    step = max(1, plan.snap(module))
+    depth_m = (j1 - j0 if along_x else i1 - i0) * plan.resolution
+    pos = a0
+    while pos < a1:
+        kind = kinds[rng.choice(len(kinds), p=p)]
+        _, lo_n, hi_n = mix[kind]
+        w = min(step * int(rng.integers(lo_n, hi_n + 1)), a1 - pos)
+        rest = a1 - (pos + w)
+        if 0 < rest < step:
+            if rest * plan.resolution >= 2.0:
+                # A narrow room (a copier or storage room) closes the strip.
+                w_last = rest
+            else:
+                w, w_last = w + rest, 0
+        else:
+            w_last = 0
+        # Rooms stretched past their kind's size are the next kind up.
+        area = w * plan.resolution * depth_m
+        if kind == "office" and area > 24.0:
+            kind = "double_office"
+        if kind == "double_office" and area > 36.0:
+            kind = "meeting"
+        if along_x:
+            r = (pos, j0, pos + w, j1)
+        else:
+            r = (i0, pos, i1, pos + w)
+        plan.add(kind, r, door_side)
+        pos += w
+        if w_last:
+            if along_x:
+                r = (pos, j0, pos + w_last, j1)
+            else:
+                r = (i0, pos, i1, pos + w_last)
+            plan.add("printer", r, door_side)
+            pos += w_last
 
 
 def ensure_classes(plan, rng):
@@ -479,6 +598,10 @@ def place_doors(plan, rng):
             )
             if second:
                 try_door(a, cands, kind)
+            if kind == "open_office":
+                # Open-plan space: mostly open towards its corridors.
+                for _ in range(int(rng.integers(1, 4))):
+                    try_door(a, cands, kind, min_w=1.2)
     # Rooms without a corridor door: through a connected neighbour.
     changed = True
     while changed:

@@ -542,7 +542,161 @@ def _alcove(P, rng):
         P.along_wall(back, rng.uniform(0.6, 1.2), rng.uniform(0.4, 0.7), tries=4)
 
 
-def furnish(kind, box, keepouts, door_sides, rng, resolution, area, width):
+def _open_office(P, rng, area):
+    """Desk clusters with chairs, cabinet rows, columns, plants, a small table."""
+    w, h = P.size
+    x0, y0, x1, y1 = P.box
+    horizontal = rng.random() < 0.5
+    dw, dd = rng.uniform(1.4, 1.6), rng.uniform(0.7, 0.8)  # one desk
+    n_along = int(rng.integers(2, 5))
+    cl = n_along * dw  # a cluster: two rows of desks face to face
+    cd = 2 * dd
+    aisle = rng.uniform(1.5, 2.1)
+    m = rng.uniform(1.0, 1.6)
+    sx = (cl if horizontal else cd) + aisle
+    sy = (cd if horizontal else cl) + aisle
+    nx = int((w - 2 * m + aisle) // sx)
+    ny = int((h - 2 * m + aisle) // sy)
+    ox = x0 + (w - (nx * sx - aisle)) / 2
+    oy = y0 + (h - (ny * sy - aisle)) / 2
+    for a in range(max(nx, 0)):
+        for b in range(max(ny, 0)):
+            if rng.random() > 0.9:
+                continue
+            px, py = ox + a * sx, oy + b * sy
+            r = (
+                px,
+                py,
+                px + (cl if horizontal else cd),
+                py + (cd if horizontal else cl),
+            )
+            if P.put(r):
+                P.chairs_around(r, dw, p=0.75)
+    if rng.random() < 0.6:
+        # Structural columns on a grid.
+        spacing = rng.uniform(6.0, 8.0)
+        size = rng.uniform(0.35, 0.5)
+        for px in np.arange(x0 + spacing / 2, x1 - size, spacing):
+            for py in np.arange(y0 + spacing / 2, y1 - size, spacing):
+                P.put((px, py, px + size, py + size), clear=0.3)
+    for side in P.walls():
+        if rng.random() < 0.4:
+            P.along_wall(side, rng.uniform(1.6, 4.0), rng.uniform(0.4, 0.5), tries=6)
+    for _ in range(int(rng.integers(0, 5))):
+        rad = rng.uniform(0.2, 0.35)
+        r = P.free_standing(2 * rad, 2 * rad, tries=4, clear=0.6, margin=0.3)
+        if r is not None:  # a plant
+            P.shapes[-1] = ("disc", (r[0] + r[2]) / 2, (r[1] + r[3]) / 2, rad)
+    if area > 120 and rng.random() < 0.5:
+        rad = rng.uniform(0.45, 0.6)
+        r = P.free_standing(2 * rad, 2 * rad, clear=0.9)
+        if r is not None:
+            P.shapes[-1] = ("disc", (r[0] + r[2]) / 2, (r[1] + r[3]) / 2, rad)
+            P.chairs_around(r, 0.7, p=0.6)
+
+
+# ------------------------------------------------------------------ extras
+#: Extra pieces per square metre of a room at ``furniture=2`` (one extra
+#: amount), by kind; kinds not listed get none.
+_EXTRA_RATE = {
+    "office": 0.45,
+    "double_office": 0.4,
+    "meeting": 0.25,
+    "lab": 0.2,
+    "open_lab": 0.2,
+    "open_office": 0.15,
+    "kitchen": 0.3,
+    "printer": 0.4,
+    "lounge": 0.25,
+    "corridor": 0.08,
+    "alcove": 0.4,
+    "bathroom": 0.05,
+}
+
+
+def _extra_piece(P, rng, kind, width, tight=0.0):
+    """One more piece: a desk, cabinet, shelf, box or chair; False if none fits.
+
+    ``tight`` in [0, 1] narrows the gaps left between free-standing pieces
+    (from 0.55-0.65 m down to 0.45-0.5 m, still wide enough for the GVG).
+    """
+    if kind in ("corridor", "alcove"):
+        # Along the walls only, leaving a passage (no other piece within
+        # 0.9 m), and only in corridors wide enough.
+        length, depth = (
+            (rng.uniform(0.6, 1.6), rng.uniform(0.35, 0.5))
+            if rng.random() < 0.5
+            else (rng.uniform(0.3, 0.6), rng.uniform(0.3, 0.5))
+        )
+        if kind == "corridor" and width - depth < 1.3:
+            return False
+        side = P.walls()[int(rng.integers(0, 2))]
+        return P.along_wall(side, length, depth, tries=4, clear=0.9) is not None
+    u = rng.random()
+    if u < 0.25 and kind in ("office", "double_office", "open_office", "lab"):
+        side = P.walls()[int(rng.integers(0, 4))]
+        r = P.along_wall(side, rng.uniform(1.2, 1.6), rng.uniform(0.6, 0.8), tries=6)
+        if r is not None:
+            P.chair_at(r, side)
+        return r is not None
+    if u < 0.5:  # a cabinet or a shelf
+        depth = rng.uniform(0.4, 0.5) if rng.random() < 0.5 else rng.uniform(0.28, 0.38)
+        side = P.walls(False)[0]
+        return P.along_wall(side, rng.uniform(0.8, 2.0), depth, tries=6) is not None
+    if u < 0.75:  # boxes along a wall
+        a = rng.uniform(0.3, 0.6)
+        side = P.walls(False)[0]
+        return P.along_wall(side, a, a * rng.uniform(0.7, 1.0), tries=6) is not None
+    if u < 0.9:  # a chair
+        rad = rng.uniform(0.2, 0.27)
+        clear = 0.55 - 0.1 * tight
+        r = P.free_standing(2 * rad, 2 * rad, tries=6, clear=clear, margin=0.5)
+        if r is not None:
+            P.shapes[-1] = ("disc", (r[0] + r[2]) / 2, (r[1] + r[3]) / 2, rad)
+        return r is not None
+    # A free-standing box, cart or piece of equipment.
+    return (
+        P.free_standing(
+            rng.uniform(0.4, 1.0),
+            rng.uniform(0.4, 0.8),
+            tries=6,
+            clear=0.65 - 0.15 * tight,
+        )
+        is not None
+    )
+
+
+def add_extras(P, rng, kind, amount, area, width):
+    """Add about ``amount * rate * area`` more pieces to a furnished room."""
+    rate = _EXTRA_RATE.get(kind, 0.0)
+    if amount <= 0 or rate <= 0:
+        return
+    n = int(rng.poisson(amount * rate * area))
+    # The placer draws positions from its own generator: the extras' one
+    # (the room's own generator goes on to the next room untouched).
+    P.rng = rng
+    tight = min(max(amount - 1.0, 0.0), 1.0)
+    placed = misses = 0
+    # Up to three times as many attempts as pieces: a full room stops early.
+    while placed < n and misses < 2 * n + 2:
+        if _extra_piece(P, rng, kind, width, tight):
+            placed += 1
+        else:
+            misses += 1
+
+
+def furnish(
+    kind,
+    box,
+    keepouts,
+    door_sides,
+    rng,
+    resolution,
+    area,
+    width,
+    extra=0.0,
+    extra_rng=None,
+):
     """Shapes (metres) of the furniture of one space.
 
     Parameters
@@ -561,6 +715,20 @@ def furnish(kind, box, keepouts, door_sides, rng, resolution, area, width):
         Area of the space in square metres.
     width : float
         Width of a corridor (the shorter side of ``box``).
+    extra : float, default=0.0
+        Amount of extra pieces on top of the room's own furniture (desks,
+        cabinets, shelves, boxes along the walls, chairs): about ``extra``
+        times a per-kind rate per square metre. 0 adds none.
+    extra_rng : numpy.random.Generator, default=None
+        Draws the extra pieces (so that the room's own furniture stays the
+        same whatever ``extra``); required when ``extra > 0``.
+
+    Returns
+    -------
+    shapes : list of tuple
+        The room's own pieces first, then the extra ones.
+    n_own : int
+        Number of the room's own pieces (the first ``n_own`` of ``shapes``).
     """
     P = Placer(box, keepouts, rng)
     first_door = door_sides[0] if door_sides else None
@@ -586,4 +754,9 @@ def furnish(kind, box, keepouts, door_sides, rng, resolution, area, width):
         _lounge(P, rng)
     elif kind == "alcove":
         _alcove(P, rng)
-    return P.shapes
+    elif kind == "open_office":
+        _open_office(P, rng, area)
+    n_own = len(P.shapes)
+    if extra > 0:
+        add_extras(P, extra_rng, kind, extra, area, width)
+    return P.shapes, n_own

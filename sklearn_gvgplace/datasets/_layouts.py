@@ -11,8 +11,10 @@ from ._floorplan import (
     MIX_END,
     MIX_LABS,
     MIX_OFFICES,
+    MIX_OPEN,
     MIX_SERVICE,
     FloorPlan,
+    fill_modules,
     fill_strip,
 )
 
@@ -242,16 +244,127 @@ def open_lab_style(plan, rng, scale):
     fill_strip(plan, plan.rect(0, yl1 + cw2, L, H), "S", MIX_OFFICES, rng)
 
 
+def ring_style(plan, rng, scale):
+    """A ring corridor around a courtyard, rooms on its outer and inner sides."""
+    s, d = _dims(scale)
+    dO = rng.uniform(4.5, 6.5) * d
+    dI = rng.uniform(4.0, 6.0) * d
+    cw = rng.uniform(1.6, 2.6)
+    b = dO + cw + dI  # depth of the building around the courtyard
+    W = 2 * b + max(4.0, rng.uniform(8.0, 22.0) * s)
+    H = 2 * b + max(4.0, rng.uniform(6.0, 16.0) * s)
+    plan.footprint = [
+        plan.rect(0, 0, W, b),
+        plan.rect(0, H - b, W, H),
+        plan.rect(0, b, b, H - b),
+        plan.rect(W - b, b, W, H - b),
+    ]
+    plan.size = (plan.snap(W), plan.snap(H))
+    a0, a1, b0, b1 = dO, W - dO, dO, H - dO  # outer edges of the ring
+    plan.add("corridor", plan.rect(a0, b0, a1, b0 + cw))
+    plan.add("corridor", plan.rect(a0, b1 - cw, a1, b1))
+    plan.add("corridor", plan.rect(a0, b0, a0 + cw, b1))
+    plan.add("corridor", plan.rect(a1 - cw, b0, a1, b1))
+    corner = dict(min_first=dO + 2.0, min_last=dO + 2.0)
+    fill_strip(plan, plan.rect(0, 0, W, dO), "N", MIX_OFFICES, rng, **corner)
+    fill_strip(plan, plan.rect(0, H - dO, W, H), "S", MIX_OFFICES, rng, **corner)
+    fill_strip(plan, plan.rect(0, dO, dO, H - dO), "E", MIX_OFFICES, rng)
+    fill_strip(plan, plan.rect(W - dO, dO, W, H - dO), "W", MIX_OFFICES, rng)
+    # The inner rooms, between the ring and the courtyard: one side holds the
+    # services, one the meeting rooms and labs, the others offices.
+    mixes = [MIX_SERVICE, MIX_LABS, MIX_OFFICES, MIX_OFFICES]
+    order = rng.permutation(4)
+    c0, c1, e0, e1 = a0 + cw, a1 - cw, b0 + cw, b1 - cw  # inner edges
+    inner = [
+        (plan.rect(c0, e0, c1, b), "S"),
+        (plan.rect(c0, H - b, c1, e1), "N"),
+        (plan.rect(c0, b, b, H - b), "W"),
+        (plan.rect(W - b, b, c1, H - b), "E"),
+    ]
+    for (rect, side), m in zip(inner, order):
+        fill_strip(plan, rect, side, mixes[m], rng)
+
+
+def open_plan_style(plan, rng, scale):
+    """A large open office area with desk clusters and few walls.
+
+    A corridor runs along one long side, enclosed offices and meeting rooms on
+    its far side; across it lie open-plan office spaces (wide openings, no
+    doors) split by one or two service cores, and sometimes a row of offices
+    and meeting rooms reached through the open space.
+    """
+    s, d = _dims(scale)
+    L = max(20.0, rng.uniform(32.0, 60.0) * s)
+    dS = rng.uniform(4.5, 6.0) * d
+    cw = rng.uniform(1.8, 2.6)
+    dOpen = rng.uniform(9.0, 16.0) * d
+    dN = rng.uniform(4.0, 5.5) * d if rng.random() < 0.45 else 0.0
+    H = dS + cw + dOpen + dN
+    plan.footprint = [plan.rect(0, 0, L, H)]
+    plan.size = (plan.snap(L), plan.snap(H))
+    plan.add("corridor", plan.rect(0, dS, L, dS + cw))
+    fill_strip(plan, plan.rect(0, 0, L, dS), "N", MIX_OFFICES, rng)
+    y0, y1 = dS + cw, dS + cw + dOpen
+    # Service cores split the open space.
+    n_core = 1 if L < 40.0 else int(rng.integers(1, 3))
+    core_w = [rng.uniform(6.0, 9.0) * max(s, 0.7) for _ in range(n_core)]
+    free = L - sum(core_w)
+    cuts = sorted(rng.uniform(0.15, 0.85, size=n_core) * free)
+    x, used = 0.0, 0.0
+    for k in range(n_core):
+        x0 = cuts[k] + used
+        if x0 - x >= 4.0:
+            plan.add("open_office", plan.rect(x, y0, x0, y1), "S")
+        else:
+            x0 = x
+        fill_strip(plan, plan.rect(x0, y0, x0 + core_w[k], y1), "S", MIX_SERVICE, rng)
+        x = x0 + core_w[k]
+        used += core_w[k]
+    if L - x >= 4.0:
+        plan.add("open_office", plan.rect(x, y0, L, y1), "S")
+    else:
+        # Too narrow for open space: the last core takes the rest.
+        fill_strip(plan, plan.rect(x, y0, L, y1), "S", MIX_SERVICE, rng, single=True)
+    if dN:
+        fill_strip(plan, plan.rect(0, y1, L, H), "S", MIX_OPEN, rng)
+
+
+def double_loaded_style(plan, rng, scale):
+    """One long corridor (40-80 m) with rooms of whole modules on both sides."""
+    s, d = _dims(scale)
+    L = max(16.0, rng.uniform(40.0, 80.0) * s)
+    cw = rng.uniform(1.8, 2.5)
+    dS, dN = rng.uniform(4.8, 6.5) * d, rng.uniform(4.8, 6.5) * d
+    H = dS + cw + dN
+    # The module: a single office on the shallower side is 9-16 m^2.
+    module = max(rng.uniform(2.7, 3.6), 9.5 / min(dS, dN))
+    plan.footprint = [plan.rect(0, 0, L, H)]
+    plan.size = (plan.snap(L), plan.snap(H))
+    plan.add("corridor", plan.rect(0, dS, L, dS + cw))
+    fill_modules(plan, plan.rect(0, 0, L, dS), "N", rng, module)
+    fill_modules(plan, plan.rect(0, dS + cw, L, H), "S", rng, module)
+
+
 STYLES = {
     "corridor": corridor_style,
     "loop": loop_style,
     "L": l_style,
     "T": t_style,
     "open_lab": open_lab_style,
+    "ring": ring_style,
+    "open_plan": open_plan_style,
+    "double_loaded": double_loaded_style,
 }
 
 
-def make_plan(style, rng, scale, resolution):
-    plan = FloorPlan(resolution=resolution, size=(0, 0), footprint=[], style=style)
+def make_plan(style, rng, scale, resolution, room_sizes="uniform"):
+    """The floor plan of a building of ``style`` (spaces only, no walls yet)."""
+    plan = FloorPlan(
+        resolution=resolution,
+        size=(0, 0),
+        footprint=[],
+        style=style,
+        room_sizes=room_sizes,
+    )
     STYLES[style](plan, rng, scale)
     return plan

@@ -5,7 +5,10 @@ benchmarks run on buildings made here. A building is drawn as a floor plan
 (corridors, rooms, doors, furniture), rasterised to an occupancy grid and a
 label raster of the paper's three classes, and turned into a place graph: the
 generalized Voronoi graph of the grid with a simulated 180-degree laser scan
-at every node.
+at every node. The buildings range from the clean floor plans of the original
+five styles to scanned-looking maps (``furniture``, ``artefacts``,
+``room_sizes``, ``resolution``), and :func:`make_buildings` draws that variety
+per building (``variety="realistic"``), in parallel if asked (``n_jobs``).
 """
 
 import numbers
@@ -17,6 +20,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from .._graph import PAPER_CLASS_NAMES, OccupancyGrid, PlaceGraph
+from ._artefacts import ARTEFACT_KINDS, apply_artefacts, check_artefacts
 from ._floorplan import (
     CORRIDOR,
     ensure_classes,
@@ -30,11 +34,26 @@ from ._floorplan import draw_shapes as _draw_shapes
 from ._furniture import furnish
 from ._layouts import make_plan
 
-__all__ = ["BUILDING_STYLES", "make_buildings", "make_office_building"]
+__all__ = [
+    "ALL_BUILDING_STYLES",
+    "ARTEFACT_KINDS",
+    "BUILDING_STYLES",
+    "make_buildings",
+    "make_office_building",
+]
 
-#: The layouts :func:`make_office_building` draws, in the order
-#: :func:`make_buildings` cycles through them.
+#: The original layouts, in the order :func:`make_buildings` cycles through
+#: them by default (and the ones ``style=None`` picks from).
 BUILDING_STYLES = ("corridor", "loop", "L", "T", "open_lab")
+
+#: Every layout :func:`make_office_building` draws: the original five, then
+#: ``"ring"`` (a ring corridor around a courtyard), ``"open_plan"`` (open-plan
+#: office space with desk clusters and few walls) and ``"double_loaded"`` (one
+#: long corridor with rooms of whole modules on both sides).
+ALL_BUILDING_STYLES = BUILDING_STYLES + ("ring", "open_plan", "double_loaded")
+
+#: The values of ``make_buildings(variety=...)``.
+VARIETIES = ("styles", "realistic")
 
 _SEED_MAX = np.iinfo(np.int32).max
 
@@ -80,9 +99,17 @@ def _keepouts(plan, k, res):
     return out
 
 
-def _furniture(plan, rng, clutter):
+def _furniture(plan, rng, clutter, furniture=1.0, extra_rng=None):
+    """Furniture shapes of every space.
+
+    ``furniture`` below 1 keeps each piece with probability
+    ``clutter * furniture``; above 1 adds ``furniture - 1`` times the extra
+    pieces of ``_furniture.add_extras`` (drawn from ``extra_rng``, so that the
+    room's own pieces are those of ``furniture=1``).
+    """
     res = plan.resolution
-    shapes = []
+    extra = max(furniture - 1.0, 0.0)
+    shapes, extras = [], []
     for k, s in enumerate(plan.spaces):
         if s.solid:
             continue
@@ -92,7 +119,7 @@ def _furniture(plan, rng, clutter):
             continue
         door_sides = [d.side_of(k) for d in plan.doors if k in (d.a, d.b)]
         width = min(box[2] - box[0], box[3] - box[1])
-        shapes += furnish(
+        room, n_own = furnish(
             s.kind,
             box,
             _keepouts(plan, k, res),
@@ -101,16 +128,46 @@ def _furniture(plan, rng, clutter):
             res,
             s.area(res),
             width,
+            extra=extra,
+            extra_rng=extra_rng,
         )
-    if clutter < 1.0 and shapes:
-        keep = rng.random(len(shapes)) < clutter
+        shapes += room[:n_own]
+        extras += room[n_own:]
+    keep_p = clutter * min(furniture, 1.0)
+    if keep_p < 1.0 and shapes:
+        keep = rng.random(len(shapes)) < keep_p
         shapes = [sh for sh, kept in zip(shapes, keep) if kept]
-    return shapes
+    if clutter < 1.0 and extras:
+        keep = extra_rng.random(len(extras)) < clutter
+        extras = [sh for sh, kept in zip(extras, keep) if kept]
+    return shapes + extras
 
 
-def _generate(style, rng, *, scale, resolution, clutter, noise):
-    """Floor plan, occupancy grid, label raster and room raster of a building."""
-    plan = make_plan(style, rng, scale, resolution)
+def _generate(
+    style,
+    rng,
+    *,
+    scale,
+    resolution,
+    clutter,
+    noise,
+    furniture=1.0,
+    artefacts=None,
+    room_sizes="uniform",
+):
+    """Floor plan, occupancy grid, label raster and room raster of a building.
+
+    ``furniture`` above 1 and ``artefacts`` draw from generators spawned from
+    ``rng`` (which does not advance it), so with ``furniture <= 1`` and no
+    artefacts the building is the one of the same ``rng`` without them, and
+    the extras come on top of the same plan and furniture.
+    """
+    amounts = check_artefacts(artefacts)
+    any_artefact = any(v > 0 for v in amounts.values())
+    extra_rng = art_rng = None
+    if furniture > 1.0 or any_artefact:
+        extra_rng, art_rng = rng.spawn(2)
+    plan = make_plan(style, rng, scale, resolution, room_sizes)
     ensure_classes(plan, rng)
     plan.exterior_wall = max(2, plan.snap(rng.uniform(0.2, 0.3)))
     set_walls(plan, rng)
@@ -120,13 +177,31 @@ def _generate(style, rng, *, scale, resolution, clutter, noise):
     # Noise first: bumps belong to the walls, not to the furniture (they would
     # close the gaps between stair steps and stall partitions).
     wall_noise(raster, rng, noise, resolution)
-    if clutter > 0:
-        plan.furniture = _furniture(plan, rng, clutter)
+    walls = raster.known & ~raster.free & ~raster.specks if any_artefact else None
+    if clutter > 0 and furniture > 0:
+        plan.furniture = _furniture(plan, rng, clutter, furniture, extra_rng)
         _draw_shapes(raster, plan.furniture, resolution)
     data, labels, rooms = finish(raster)
+    if any_artefact:
+        placed = raster.known & ~raster.free & ~walls & ~raster.specks
+        specks = apply_artefacts(plan, raster, data, walls, placed, amounts, art_rng)
+        raster.specks = raster.specks | specks
+        labels = np.where(data == 0, labels, 0).astype(labels.dtype)
+        rooms = np.where(data == 0, rooms, -1)
     origin = (-margin * resolution, -margin * resolution, 0.0)
     grid = OccupancyGrid(data, resolution, origin)
     return plan, grid, labels, rooms, raster
+
+
+def _small_obstacles(grid, min_area):
+    """Occupied 8-connected components smaller than ``min_area`` square metres."""
+    from scipy import ndimage
+
+    comp, n = ndimage.label(grid.data == 100, structure=np.ones((3, 3), dtype=bool))
+    area = np.bincount(comp.ravel(), minlength=n + 1) * grid.resolution**2
+    small = area < min_area
+    small[0] = False
+    return small[comp]
 
 
 def _clear_specks_at_nodes(grid, labels, raster, positions, radius=0.3):
@@ -153,7 +228,7 @@ def _clear_specks_at_nodes(grid, labels, raster, positions, radius=0.3):
 
 @validate_params(
     {
-        "style": [StrOptions(set(BUILDING_STYLES)), None],
+        "style": [StrOptions(set(ALL_BUILDING_STYLES)), None],
         "scale": [Interval(numbers.Real, 0.2, 3.0, closed="both")],
         "resolution": [Interval(numbers.Real, 0.02, 0.2, closed="both")],
         "n_beams": [Interval(numbers.Integral, 1, None, closed="left")],
@@ -161,6 +236,9 @@ def _clear_specks_at_nodes(grid, labels, raster, positions, radius=0.3):
         "noise_std": [Interval(numbers.Real, 0, None, closed="left")],
         "clutter": [Interval(numbers.Real, 0, 1, closed="both")],
         "wall_noise": [Interval(numbers.Real, 0, None, closed="left")],
+        "furniture": [Interval(numbers.Real, 0, 3, closed="both")],
+        "artefacts": [Interval(numbers.Real, 0, 1, closed="both"), dict, None],
+        "room_sizes": [StrOptions({"uniform", "real"})],
         "gvg_params": [dict, None],
         "random_state": ["random_state"],
         "name": [str, None],
@@ -177,6 +255,9 @@ def make_office_building(
     noise_std=0.01,
     clutter=1.0,
     wall_noise=1.0,
+    furniture=1.0,
+    artefacts=None,
+    room_sizes="uniform",
     gvg_params=None,
     random_state=None,
     name=None,
@@ -211,13 +292,20 @@ def make_office_building(
 
     Parameters
     ----------
-    style : {"corridor", "loop", "L", "T", "open_lab"} or None, default=None
-        The layout. ``"corridor"``: a straight corridor with rooms on both
-        sides and dead-end branches; ``"loop"``: a corridor loop around a core
-        of service and meeting rooms (like the Intel lab); ``"L"`` and
-        ``"T"``: two wings whose corridors meet at a corner or a T junction;
-        ``"open_lab"``: large labs and open lab space between two corridors
-        joined into loops. None picks one with ``random_state``.
+    style : str or None, default=None
+        The layout, one of :data:`ALL_BUILDING_STYLES`. ``"corridor"``: a
+        straight corridor with rooms on both sides and dead-end branches;
+        ``"loop"``: a corridor loop around a core of service and meeting rooms
+        (like the Intel lab); ``"L"`` and ``"T"``: two wings whose corridors
+        meet at a corner or a T junction; ``"open_lab"``: large labs and open
+        lab space between two corridors joined into loops; ``"ring"``: a ring
+        corridor around a courtyard with rooms on both of its sides;
+        ``"open_plan"``: open-plan office space (desk clusters, wide openings
+        instead of doors) split by service cores, along a corridor with
+        enclosed offices and meeting rooms; ``"double_loaded"``: one long
+        corridor (40-80 m at ``scale=1``) with rooms of whole structural
+        modules on both sides. None picks one of the original five
+        (:data:`BUILDING_STYLES`) with ``random_state``.
     scale : float, default=1.0
         Size of the building, in [0.2, 3]. At 1 the footprint spans about
         30 m x 11 m (a narrow corridor wing) to 62 m x 45 m (the bounding box
@@ -227,7 +315,13 @@ def make_office_building(
         quarter to a third of the nodes (quick demos and tests) and 1.3 reaches
         80 m.
     resolution : float, default=0.05
-        Cell size of the grid in metres, in [0.02, 0.2].
+        Cell size of the grid in metres, in [0.02, 0.2] (the maps of real
+        buildings come at 0.025-0.1 m). Every length of the building is in
+        metres, so the building does not depend on it, only its raster; at
+        cells coarser than about 0.063 m the GVG extraction drops obstacles
+        of up to two cells (``min_speck_area`` of ``2.5 * resolution**2``
+        instead of 0.01 m^2, unless ``gvg_params`` sets it), so that wall
+        noise and table legs stay out of the GVG there too.
     n_beams : int, default=180
         Number of beams of the simulated scans (over 180 degrees).
     max_range : float, default=30.0
@@ -239,12 +333,49 @@ def make_office_building(
         with this probability); 0 gives empty rooms.
     wall_noise : float, default=1.0
         Amount of wall-edge jitter and specks (0 disables them).
+    furniture : float, default=1.0
+        Furniture density, in [0, 3]: 0 gives empty rooms, 1 the rooms'
+        own furniture, values in between keep each piece with probability
+        ``clutter * furniture``, and values above 1 add about
+        ``furniture - 1`` times a per-kind number of extra pieces per square
+        metre (desks with chairs, cabinets, shelves and boxes along the walls,
+        chairs, carts and equipment; cabinets and boxes in corridors wide
+        enough), on top of the same own furniture: 3 is a packed building.
+        Extra pieces keep clear of the doors and of each other.
+    artefacts : float, dict or None, default=None
+        Artefacts of a scanned (SLAM) map, added to the occupancy grid only
+        (the label raster keeps the floor plan's classes; cells that end up
+        occupied or unknown get class 0). A dict gives the amount in [0, 1]
+        of each kind in :data:`ARTEFACT_KINDS` (missing kinds 0), a float the
+        same amount of every kind, None (or 0) none:
+
+        * ``"thick_walls"``: walls grown into free space by up to 0.12 m, in
+          patches of about 1 m (never into a doorway);
+        * ``"broken_walls"``: gaps of 0.2-0.7 m in walls, inner and outer,
+          where the laser saw through or did not see;
+        * ``"glass_walls"``: wall segments between rooms and corridors (and
+          between some rooms) missing, or dotted (frames every 0.8-1.6 m and
+          a few reflections);
+        * ``"speckle"``: isolated occupied specks and a few clumps in free
+          space, free holes in walls and furniture;
+        * ``"unknown"``: unknown (-1) cells inside the building: unexplored
+          rooms (never the largest room of class 1 or 2), the space behind
+          furniture and corners the robot did not look into.
+    room_sizes : {"uniform", "real"}, default="uniform"
+        How room areas are drawn: ``"uniform"`` log-uniformly from each
+        kind's range; ``"real"`` from log-normals of real office buildings
+        (single offices mostly 10-16 m^2 within 9-20, double offices about
+        21-27 within 20-30, meeting rooms 20-60 with a tail to 100, labs
+        60-130 with a tail to 200; single offices that come out over 24 m^2
+        are double offices), so the two classes still overlap.
     gvg_params : dict, default=None
         Extra keyword arguments of :func:`~sklearn_gvgplace.gvg.extract_gvg`
         (``min_clearance``, ``node_spacing``, ...).
     random_state : int, RandomState instance or None, default=None
         Seeds the style (when None), the floor plan, the furniture, the noise,
-        the headings and the scan noise. The same int gives the same building.
+        the artefacts, the headings and the scan noise. The same int gives the
+        same building; the extra furniture and the artefacts come on top of
+        the building the same int gives without them.
     name : str, default=None
         Name of the map; defaults to ``"office-<style>"``.
 
@@ -255,8 +386,9 @@ def make_office_building(
         ``labels`` (1, 2, 3, or -1 for a node with no class nearby),
         ``headings`` and ``scans`` (n_nodes, n_beams), ``grid`` (an
         :class:`~sklearn_gvgplace.OccupancyGrid`: 0 free, 100 occupied, -1
-        unknown outside the building and in free pockets cut off by
-        furniture), ``label_raster`` (the class of every cell, 0 for walls,
+        unknown outside the building, in free pockets cut off by furniture
+        and, with ``artefacts``, in unexplored rooms and behind furniture),
+        ``label_raster`` (the class of every cell, 0 for walls,
         furniture, doorways and outside) and the node attributes
         ``"clearance"`` (metres, from the GVG), ``"category"`` (the room kind
         of the node's cell: ``"office"``, ``"lab"``, ``"corridor"``, ...,
@@ -279,10 +411,23 @@ def make_office_building(
     [1, 2, 3]
     >>> bool((g.label_raster[g.grid.occupied] == 0).all())
     True
+
+    A scanned-looking building: packed, thick broken walls, glass, specks and
+    unknown rooms, on 0.1 m cells.
+
+    >>> s = make_office_building(
+    ...     "double_loaded", scale=0.4, random_state=0, resolution=0.1,
+    ...     furniture=2.5, artefacts=0.8, room_sizes="real",
+    ... )
+    >>> sorted(set(s.labels.tolist()) - {-1})
+    [1, 2, 3]
+    >>> bool((s.label_raster[s.grid.occupied] == 0).all())
+    True
     """
     from ..gvg import extract_gvg
     from ..raycast import simulate_scans
 
+    check_artefacts(artefacts)
     rs = check_random_state(random_state)
     if style is None:
         style = BUILDING_STYLES[rs.randint(len(BUILDING_STYLES))]
@@ -295,8 +440,20 @@ def make_office_building(
         resolution=resolution,
         clutter=clutter,
         noise=wall_noise,
+        furniture=furniture,
+        artefacts=artefacts,
+        room_sizes=room_sizes,
     )
     params = dict(gvg_params or {})
+    coarse = "min_speck_area" not in params and 2.5 * resolution**2 > 0.01
+    if coarse:
+        params["min_speck_area"] = 2.5 * resolution**2
+    if coarse or check_artefacts(artefacts) != check_artefacts(None):
+        # Every obstacle the GVG extraction drops (glass frames, wall
+        # fragments, table legs at coarse cells) is cleared near the nodes.
+        raster.specks = raster.specks | _small_obstacles(
+            grid, params.get("min_speck_area", 0.01)
+        )
     for key in ("labels", "name", "class_names", "resolution", "origin"):
         if key in params:
             raise ValueError(
@@ -339,28 +496,111 @@ def make_office_building(
     )
 
 
-def make_buildings(n_buildings=6, *, scale=1.0, random_state=0, **kwargs):
+def _realistic_params(seed, scale):
+    """The style and keyword arguments of a building of ``variety="realistic"``.
+
+    Drawn from a generator of the building's own ``seed`` (independent of the
+    stream :func:`make_office_building` draws from the same seed).
+    """
+    rng = np.random.default_rng([int(seed), 0x5EED])
+    style = ALL_BUILDING_STYLES[int(rng.integers(len(ALL_BUILDING_STYLES)))]
+    furniture = 0.0 if rng.random() < 0.1 else float(rng.uniform(0.25, 3.0))
+    artefacts = {
+        k: (0.0 if rng.random() < 0.3 else float(rng.uniform(0.0, 1.0)))
+        for k in ARTEFACT_KINDS
+    }
+    params = {
+        "scale": float(np.clip(scale * rng.uniform(0.6, 1.4), 0.2, 3.0)),
+        "resolution": float(rng.choice([0.025, 0.05, 0.1], p=[0.25, 0.5, 0.25])),
+        "furniture": furniture,
+        "artefacts": artefacts,
+        "room_sizes": "real" if rng.random() < 0.6 else "uniform",
+        "wall_noise": float(rng.uniform(0.0, 2.0)),
+        "noise_std": float(rng.uniform(0.0, 0.03)),
+    }
+    return style, params
+
+
+def _plan_buildings(n_buildings, seeds, variety, scale, kwargs):
+    """(name, style, keyword arguments) of every building of a set."""
+    jobs = []
+    for i, seed in enumerate(seeds):
+        if variety == "realistic":
+            style, params = _realistic_params(seed, scale)
+        else:
+            styles = ALL_BUILDING_STYLES if variety == "styles" else BUILDING_STYLES
+            style, params = styles[i % len(styles)], {"scale": scale}
+        # What the caller passes wins over what the variety draws.
+        params.update(kwargs)
+        params.update(random_state=seed, name=f"office-{i}-{style}")
+        jobs.append((style, params))
+    return jobs
+
+
+def _make_one(style, params):
+    return make_office_building(style, **params)
+
+
+@validate_params(
+    {
+        "n_buildings": [Interval(numbers.Integral, 1, None, closed="left")],
+        "n_jobs": [numbers.Integral, None],
+        "variety": [StrOptions(set(VARIETIES)), None],
+        "scale": [Interval(numbers.Real, 0.2, 3.0, closed="both")],
+        "random_state": ["random_state"],
+    },
+    prefer_skip_nested_validation=False,
+)
+def make_buildings(
+    n_buildings=6, *, n_jobs=None, variety=None, scale=1.0, random_state=0, **kwargs
+):
     """Make a varied set of synthetic office buildings with distinct names.
 
-    Building ``i`` has style ``BUILDING_STYLES[i % 5]`` (a straight corridor,
-    a loop, an L, a T, open labs, then again) and is named
-    ``"office-<i>-<style>"``; each gets its own seed drawn from
-    ``random_state``. Every style is drawn so that it holds nodes of all
-    three classes; should a building lack one all the same, a
-    :class:`UserWarning` names the building and the class.
+    Building ``i`` is named ``"office-<i>-<style>"`` and gets its own seed,
+    drawn from ``random_state`` before any building is made (so the set does
+    not depend on ``n_jobs``). By default (``variety=None``) building ``i``
+    has style ``BUILDING_STYLES[i % 5]`` (a straight corridor, a loop, an L,
+    a T, open labs, then again) and the arguments given here.
+    ``variety="styles"`` cycles through all of :data:`ALL_BUILDING_STYLES`
+    instead; ``variety="realistic"`` draws, for every building from its own
+    seed, what makes real maps differ:
+
+    * the style, from all of :data:`ALL_BUILDING_STYLES`;
+    * ``furniture``: empty (0) one time in ten, else uniform in [0.25, 3]
+      (sparse to packed);
+    * ``artefacts``: every kind of :data:`ARTEFACT_KINDS` absent with
+      probability 0.3, else uniform in [0, 1];
+    * ``resolution``: 0.025, 0.05 or 0.1 m (probabilities 0.25, 0.5, 0.25);
+    * ``scale``: ``scale`` times a factor uniform in [0.6, 1.4] (clipped to
+      [0.2, 3]);
+    * ``room_sizes``: ``"real"`` (probability 0.6) or ``"uniform"``;
+    * ``wall_noise`` uniform in [0, 2] and ``noise_std`` in [0, 0.03] m.
+
+    Keyword arguments given in ``**kwargs`` override the drawn values.
+    Every style is drawn so that it holds nodes of all three classes; should
+    a building lack one all the same, a :class:`UserWarning` names the
+    building and the class.
 
     Parameters
     ----------
     n_buildings : int, default=6
         Number of buildings (the paper uses six maps).
+    n_jobs : int, default=None
+        Number of processes that make the buildings (joblib; -1 uses all
+        cores). None or 1 makes them one after the other in this process.
+        The buildings are the same whatever ``n_jobs``.
+    variety : {"styles", "realistic"} or None, default=None
+        How the buildings differ (see above). None keeps the original
+        five-style cycle with the given arguments.
     scale : float, default=1.0
-        Size of the buildings (see :func:`make_office_building`).
+        Size of the buildings (see :func:`make_office_building`); with
+        ``variety="realistic"`` the centre of the drawn sizes.
     random_state : int, RandomState instance or None, default=0
         Seeds the buildings; the default gives the same set every time.
     **kwargs : dict
         Further keyword arguments of :func:`make_office_building`
-        (``resolution``, ``noise_std``, ``clutter``, ...); not ``style``,
-        ``name`` or ``random_state``.
+        (``resolution``, ``noise_std``, ``clutter``, ``furniture``,
+        ``artefacts``, ...); not ``style``, ``name`` or ``random_state``.
 
     Returns
     -------
@@ -378,30 +618,35 @@ def make_buildings(n_buildings=6, *, scale=1.0, random_state=0, **kwargs):
     >>> X = NodeTable.from_graphs(graphs)
     >>> X.n_maps, len(X) == sum(g.n_nodes for g in graphs)
     (2, True)
+
+    Buildings of realistic variety (``n_jobs=2`` would give the same ones):
+
+    >>> mixed = make_buildings(3, scale=0.3, variety="realistic")
+    >>> [g.name for g in mixed]
+    ['office-0-ring', 'office-1-open_lab', 'office-2-ring']
+    >>> sorted({g.grid.resolution for g in mixed})
+    [0.025, 0.05, 0.1]
     """
-    if not isinstance(n_buildings, numbers.Integral) or n_buildings < 1:
-        raise ValueError(
-            f"make_buildings: n_buildings must be a positive integer, got "
-            f"{n_buildings!r}."
-        )
     for key in ("style", "name", "random_state"):
         if key in kwargs:
             raise ValueError(
                 f"make_buildings: {key!r} is set per building; it cannot be "
                 "passed through **kwargs."
             )
+    if "artefacts" in kwargs:
+        check_artefacts(kwargs["artefacts"], caller="make_buildings")
     rs = check_random_state(random_state)
-    seeds = rs.randint(_SEED_MAX, size=int(n_buildings))
-    graphs = []
-    for i, seed in enumerate(seeds.tolist()):
-        style = BUILDING_STYLES[i % len(BUILDING_STYLES)]
-        g = make_office_building(
-            style,
-            scale=scale,
-            random_state=seed,
-            name=f"office-{i}-{style}",
-            **kwargs,
+    seeds = rs.randint(_SEED_MAX, size=int(n_buildings)).tolist()
+    jobs = _plan_buildings(n_buildings, seeds, variety, scale, kwargs)
+    if n_jobs is None or n_jobs == 1:
+        graphs = [_make_one(style, params) for style, params in jobs]
+    else:
+        from joblib import Parallel, delayed
+
+        graphs = Parallel(n_jobs=n_jobs)(
+            delayed(_make_one)(style, params) for style, params in jobs
         )
+    for g in graphs:
         present = set(np.unique(g.labels).tolist())
         for c in sorted(set(PAPER_CLASS_NAMES) - present):
             warnings.warn(
@@ -410,5 +655,4 @@ def make_buildings(n_buildings=6, *, scale=1.0, random_state=0, **kwargs):
                 UserWarning,
                 stacklevel=2,
             )
-        graphs.append(g)
     return graphs

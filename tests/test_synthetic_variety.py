@@ -1,0 +1,425 @@
+"""Tests of the variety of the synthetic buildings.
+
+New styles, furniture density, scanned-map artefacts, map resolutions, room
+sizes and ``make_buildings(variety=..., n_jobs=...)``.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sklearn_gvgplace.datasets import (
+    ALL_BUILDING_STYLES,
+    ARTEFACT_KINDS,
+    BUILDING_STYLES,
+    make_buildings,
+    make_office_building,
+)
+from sklearn_gvgplace.datasets._floorplan import (
+    CORRIDOR,
+    GROUP,
+    ROOM,
+    _contacts,
+    ensure_classes,
+    place_doors,
+    set_walls,
+)
+from sklearn_gvgplace.datasets._layouts import make_plan
+from sklearn_gvgplace.datasets._synthetic import _generate
+
+NEW_STYLES = ("ring", "open_plan", "double_loaded")
+CLASSES = {1, 2, 3}
+
+
+def _same(a, b):
+    """Two graphs are the same building (nodes, scans, grid, labels)."""
+    assert a.name == b.name
+    np.testing.assert_array_equal(a.positions, b.positions)
+    np.testing.assert_array_equal(a.edges, b.edges)
+    np.testing.assert_array_equal(a.labels, b.labels)
+    np.testing.assert_array_equal(a.scans, b.scans)
+    np.testing.assert_array_equal(a.headings, b.headings)
+    np.testing.assert_array_equal(a.grid.data, b.grid.data)
+    np.testing.assert_array_equal(a.label_raster, b.label_raster)
+    assert a.grid.resolution == b.grid.resolution
+    for key in a.node_attrs:
+        np.testing.assert_array_equal(a.node_attrs[key], b.node_attrs[key])
+
+
+def _valid(g):
+    """Invariants of every building: a valid grid, labels and nodes."""
+    data = g.grid.data
+    assert set(np.unique(data).tolist()) <= {-1, 0, 100}
+    assert (g.label_raster[data != 0] == 0).all()
+    assert set(np.unique(g.labels).tolist()) <= {-1, 1, 2, 3}
+    rows, cols = g.grid.world_to_cell(g.positions)
+    assert (data[rows, cols] == 0).all(), "a node off free space"
+    assert g.scans.shape == (g.n_nodes, 180)
+    assert np.all(np.isinf(g.scans) | (g.scans >= 0))
+
+
+def _plan(style, seed, scale, room_sizes="uniform"):
+    rng = np.random.default_rng(seed)
+    plan = make_plan(style, rng, scale, 0.05, room_sizes)
+    ensure_classes(plan, rng)
+    set_walls(plan, rng)
+    place_doors(plan, rng)
+    return plan
+
+
+# ----------------------------------------------------------------- styles
+def test_style_tuples():
+    assert BUILDING_STYLES == ("corridor", "loop", "L", "T", "open_lab")
+    assert ALL_BUILDING_STYLES == BUILDING_STYLES + NEW_STYLES
+
+
+@pytest.mark.parametrize("style", NEW_STYLES)
+@pytest.mark.parametrize("seed", [0, 1])
+def test_new_styles_have_all_classes(style, seed):
+    g = make_office_building(style, scale=0.4, random_state=seed)
+    assert g.name == f"office-{style}"
+    assert set(g.labels.tolist()) >= CLASSES
+    _valid(g)
+
+
+def test_new_styles_have_their_character():
+    ring = _plan("ring", 0, 1.0)
+    # The courtyard is outside the footprint, inside its bounding box.
+    fp = ring.footprint_mask()
+    assert not fp[fp.shape[0] // 2, fp.shape[1] // 2]
+    assert sum(s.kind == "corridor" for s in ring.spaces) == 4
+    open_plan = _plan("open_plan", 0, 1.0)
+    opens = [k for k, s in enumerate(open_plan.spaces) if s.kind == "open_office"]
+    assert opens
+    # Open-plan space is mostly open towards the corridor: wide openings.
+    widths = [d.hi - d.lo for d in open_plan.doors if d.a in opens or d.b in opens]
+    assert max(widths) * 0.05 >= 3.0
+    lengths = []
+    for seed in range(6):
+        dl = _plan("double_loaded", seed, 1.0)
+        (corr,) = [s for s in dl.spaces if s.kind == "corridor"]
+        lengths.append((corr.rect[2] - corr.rect[0]) * 0.05)
+    assert min(lengths) >= 40.0 and max(lengths) <= 80.0
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    style=st.sampled_from(NEW_STYLES),
+    seed=st.integers(0, 2**31 - 2),
+    scale=st.floats(0.2, 1.5),
+    room_sizes=st.sampled_from(["uniform", "real"]),
+)
+def test_new_plans_tile_the_footprint_and_connect_every_room(
+    style, seed, scale, room_sizes
+):
+    plan = _plan(style, seed, scale, room_sizes)
+    fp = plan.footprint_mask()
+    cover = np.zeros(fp.shape, dtype=np.int64)
+    corridor = np.zeros(fp.shape, dtype=bool)
+    for s in plan.spaces:
+        i0, j0, i1, j1 = s.rect
+        assert 0 <= i0 < i1 <= plan.size[0] and 0 <= j0 < j1 <= plan.size[1]
+        assert fp[j0:j1, i0:i1].all()
+        if s.label == CORRIDOR:
+            corridor[j0:j1, i0:i1] = True
+        else:
+            cover[j0:j1, i0:i1] += 1
+    assert cover.max() <= 1
+    assert not np.any(corridor & (cover > 0))
+    assert np.all(corridor | (cover == 1) | ~fp)
+    assert {s.label for s in plan.spaces} >= CLASSES
+    adj = {k: set() for k in range(len(plan.spaces))}
+    for d in plan.doors:
+        a, b = plan.spaces[d.a], plan.spaces[d.b]
+        assert any(
+            c[0] == d.side and c[1] == d.fixed for c in _contacts(a.rect, b.rect)
+        )
+        adj[d.a].add(d.b)
+        adj[d.b].add(d.a)
+    reached = {k for k, s in enumerate(plan.spaces) if s.label == CORRIDOR}
+    todo = list(reached)
+    while todo:
+        for m in adj[todo.pop()] - reached:
+            reached.add(m)
+            todo.append(m)
+    rooms = {k for k, s in enumerate(plan.spaces) if s.label != CORRIDOR}
+    assert {k for k in rooms if not plan.spaces[k].solid} <= reached
+
+
+# -------------------------------------------------------------- defaults
+def test_defaults_leave_the_building_unchanged():
+    base = make_office_building("loop", scale=0.35, random_state=4)
+    for kwargs in (
+        {"artefacts": None},
+        {"artefacts": 0.0},
+        {"artefacts": {}},
+        {"artefacts": dict.fromkeys(ARTEFACT_KINDS, 0.0)},
+        {"furniture": 1.0, "room_sizes": "uniform"},
+    ):
+        _same(base, make_office_building("loop", scale=0.35, random_state=4, **kwargs))
+
+
+def test_make_buildings_default_is_unchanged():
+    plain = make_buildings(2, scale=0.25, random_state=3)
+    assert [g.name for g in plain] == ["office-0-corridor", "office-1-loop"]
+    for a, b in zip(plain, make_buildings(2, scale=0.25, random_state=3, variety=None)):
+        _same(a, b)
+    # The same seeds as before: building i is make_office_building(seed_i).
+    seeds = np.random.RandomState(3).randint(np.iinfo(np.int32).max, size=2)
+    ref = make_office_building(
+        "loop", scale=0.25, random_state=int(seeds[1]), name="office-1-loop"
+    )
+    _same(plain[1], ref)
+
+
+# ------------------------------------------------------------ determinism
+def test_same_seed_same_building():
+    kwargs = dict(scale=0.35, furniture=2.5, artefacts=0.7, room_sizes="real")
+    a = make_office_building("ring", random_state=11, **kwargs)
+    b = make_office_building("ring", random_state=11, **kwargs)
+    _same(a, b)
+    c = make_office_building("ring", random_state=12, **kwargs)
+    assert not np.array_equal(a.grid.data, c.grid.data) or a.n_nodes != c.n_nodes
+
+
+def test_realistic_variety_is_deterministic_and_parallel_is_serial():
+    kwargs = dict(scale=0.3, variety="realistic", random_state=5)
+    serial = make_buildings(3, **kwargs)
+    again = make_buildings(3, **kwargs)
+    parallel = make_buildings(3, n_jobs=2, **kwargs)
+    for a, b, c in zip(serial, again, parallel):
+        _same(a, b)
+        _same(a, c)
+
+
+def test_kwargs_override_the_variety():
+    gs = make_buildings(
+        3, scale=0.25, variety="realistic", random_state=1, resolution=0.05
+    )
+    assert {g.grid.resolution for g in gs} == {0.05}
+
+
+def test_variety_styles_cycles_all_styles():
+    names = [
+        g.name for g in make_buildings(8, scale=0.2, variety="styles", random_state=0)
+    ]
+    assert names == [f"office-{i}-{s}" for i, s in enumerate(ALL_BUILDING_STYLES)]
+
+
+def test_realistic_variety_varies_and_has_all_classes():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        gs = make_buildings(8, scale=0.35, variety="realistic", random_state=0)
+    for g in gs:
+        assert set(g.labels.tolist()) >= CLASSES, g.name
+        _valid(g)
+    assert len({g.name.split("-", 2)[2] for g in gs}) >= 4
+    assert len({g.grid.resolution for g in gs}) >= 2
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**31 - 2))
+def test_any_seed_of_the_realistic_variety_gives_a_valid_building(seed):
+    (g,) = make_buildings(1, scale=0.3, variety="realistic", random_state=seed)
+    assert set(g.labels.tolist()) >= CLASSES, g.name
+    _valid(g)
+
+
+@settings(max_examples=10, deadline=None)
+@given(
+    style=st.sampled_from(ALL_BUILDING_STYLES),
+    seed=st.integers(0, 2**31 - 2),
+    furniture=st.floats(0.0, 3.0),
+    amounts=st.fixed_dictionaries({k: st.floats(0.0, 1.0) for k in ARTEFACT_KINDS}),
+)
+def test_any_building_is_valid_and_has_all_classes(style, seed, furniture, amounts):
+    g = make_office_building(
+        style,
+        scale=0.3,
+        random_state=seed,
+        furniture=furniture,
+        artefacts=amounts,
+    )
+    assert set(g.labels.tolist()) >= CLASSES
+    _valid(g)
+
+
+# ---------------------------------------------------------- resolutions
+@pytest.mark.parametrize("resolution", [0.025, 0.1])
+def test_resolutions_of_real_maps_work(resolution):
+    g = make_office_building(
+        "double_loaded", scale=0.35, random_state=2, resolution=resolution
+    )
+    assert g.grid.resolution == resolution
+    assert set(g.labels.tolist()) >= CLASSES
+    _valid(g)
+    # Node spacing is in metres: edges are about 0.5 m at every resolution.
+    d = np.linalg.norm(g.positions[g.edges[:, 0]] - g.positions[g.edges[:, 1]], axis=1)
+    assert 0.3 < np.median(d) < 0.7
+    ref = make_office_building("double_loaded", scale=0.35, random_state=2)
+    assert 0.6 < g.n_nodes / ref.n_nodes < 1.5
+    # The building is the same in metres, only rasterised differently.
+    assert np.allclose(g.grid.extent, ref.grid.extent, atol=2 * resolution)
+
+
+def test_wall_noise_stays_out_of_the_gvg_at_coarse_cells():
+    g = make_office_building("loop", scale=0.35, random_state=0, resolution=0.1)
+    bare = make_office_building(
+        "loop", scale=0.35, random_state=0, resolution=0.1, wall_noise=0.0
+    )
+    assert abs(g.n_nodes - bare.n_nodes) <= 0.05 * bare.n_nodes
+
+
+# ------------------------------------------------------------- furniture
+def test_furniture_density_from_empty_to_packed():
+    occ = {}
+    for f in (0.0, 1.0, 3.0):
+        g = make_office_building("corridor", scale=0.4, random_state=0, furniture=f)
+        occ[f] = int(g.grid.occupied.sum())
+        assert set(g.labels.tolist()) >= CLASSES
+    assert occ[0.0] < occ[1.0] < occ[3.0]
+    empty = make_office_building("corridor", scale=0.4, random_state=0, clutter=0.0)
+    bare = make_office_building("corridor", scale=0.4, random_state=0, furniture=0.0)
+    _same(empty, bare)
+
+
+def test_extra_furniture_comes_on_top_of_the_own_furniture():
+    def shapes(f):
+        plan, *_ = _generate(
+            "loop",
+            np.random.default_rng(3),
+            scale=0.5,
+            resolution=0.05,
+            clutter=1.0,
+            noise=1.0,
+            furniture=f,
+        )
+        return plan.furniture
+
+    own, more, packed = shapes(1.0), shapes(2.0), shapes(3.0)
+    assert set(own) < set(more) and set(own) < set(packed)
+    assert len(own) < len(more) < len(packed)
+    half = shapes(0.5)
+    assert set(half) < set(own)
+
+
+# ------------------------------------------------------------- artefacts
+def _grid(style="loop", **kwargs):
+    _, grid, labels, _, raster = _generate(
+        style,
+        np.random.default_rng(8),
+        scale=0.5,
+        resolution=0.05,
+        clutter=1.0,
+        noise=1.0,
+        **kwargs,
+    )
+    return grid.data, labels, raster
+
+
+@pytest.mark.parametrize("kind", ["glass_walls", "broken_walls"])
+def test_glass_and_broken_walls_open_walls_but_keep_the_labels(kind):
+    data, labels, _ = _grid()
+    art, art_labels, _ = _grid(artefacts={kind: 1.0})
+    np.testing.assert_array_equal(labels, art_labels)
+    # Only occupied cells change, to free.
+    changed = data != art
+    assert changed.any()
+    assert (data[changed] == 100).all() and (art[changed] == 0).all()
+    # And the whole building the same through make_office_building.
+    kw = dict(scale=0.4, random_state=1, wall_noise=0.0)
+    g = make_office_building("loop", **kw)
+    h = make_office_building("loop", artefacts={kind: 1.0}, **kw)
+    np.testing.assert_array_equal(g.label_raster, h.label_raster)
+    assert h.grid.occupied.sum() < g.grid.occupied.sum()
+
+
+def test_thick_walls_speckle_and_unknown():
+    data, labels, raster = _grid()
+    inside = raster.known
+    thick, _, _ = _grid(artefacts={"thick_walls": 1.0})
+    assert (thick == 100).sum() > (data == 100).sum()
+    assert np.all((data == 100) <= (thick == 100))
+    speck, speck_labels, _ = _grid(artefacts={"speckle": 1.0})
+    new = (speck == 100) & (data == 0)
+    holes = (speck == 0) & (data == 100)
+    assert new.sum() > 50 and holes.sum() > 5
+    assert (speck_labels[speck != 0] == 0).all()
+    unk, unk_labels, _ = _grid(artefacts={"unknown": 1.0})
+    assert ((unk == -1) & inside).sum() > ((data == -1) & inside).sum() + 100
+    assert (unk_labels[unk == -1] == 0).all()
+    # Unknown never hides a whole class.
+    assert {1, 2, 3} <= set(np.unique(unk_labels).tolist())
+
+
+def test_more_artefacts_change_more():
+    data, _, _ = _grid()
+    some, _, _ = _grid(artefacts=0.2)
+    many, _, _ = _grid(artefacts=1.0)
+    assert (some != data).sum() < (many != data).sum()
+
+
+# --------------------------------------------------------------- room sizes
+def test_real_room_sizes():
+    areas = {"office": [], "double_office": [], "meeting": [], "lab": []}
+    for style in ("corridor", "double_loaded", "ring", "open_lab"):
+        for seed in range(4):
+            plan = _plan(style, seed, 1.0, room_sizes="real")
+            for s in plan.spaces:
+                if s.kind in areas:
+                    areas[s.kind].append(s.area(0.05))
+    office = np.array(areas["office"])
+    assert 10.0 <= np.median(office) <= 17.0 and office.max() <= 24.5
+    assert 19.0 <= np.median(areas["double_office"]) <= 32.0
+    group = np.array(areas["meeting"] + areas["lab"])
+    small = np.array(areas["office"] + areas["double_office"])
+    # The classes overlap: some group room is smaller than some class-1 room.
+    assert group.min() < small.max()
+    assert np.median(group) > np.median(small)
+
+
+def test_new_styles_label_their_spaces():
+    plan = _plan("open_plan", 1, 0.8)
+    labels = {s.label for s in plan.spaces if s.kind == "open_office"}
+    assert labels == {GROUP}
+    plan = _plan("double_loaded", 1, 0.8)
+    assert {ROOM, GROUP, CORRIDOR} <= {s.label for s in plan.spaces}
+
+
+# --------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"style": "castle"}, "style"),
+        ({"furniture": -0.5}, "furniture"),
+        ({"furniture": 4.0}, "furniture"),
+        ({"artefacts": 1.5}, "artefacts"),
+        ({"artefacts": "lots"}, "artefacts"),
+        ({"artefacts": {"glass": 1.0}}, "glass"),
+        ({"artefacts": {"speckle": 2.0}}, "speckle"),
+        ({"artefacts": {"speckle": True}}, "speckle"),
+        ({"room_sizes": "huge"}, "room_sizes"),
+    ],
+)
+def test_make_office_building_rejects_bad_values(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        make_office_building(scale=0.2, random_state=0, **kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"variety": "wild"}, "variety"),
+        ({"n_jobs": "two"}, "n_jobs"),
+        ({"n_buildings": 0}, "n_buildings"),
+        ({"artefacts": {"dust": 0.5}}, "dust"),
+        ({"furniture": 9.0}, "furniture"),
+    ],
+)
+def test_make_buildings_rejects_bad_values(kwargs, match):
+    kwargs = {"n_buildings": 1, "scale": 0.2, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        make_buildings(**kwargs)
