@@ -11,7 +11,7 @@ graph regularized deep neural network model", as scikit-learn estimators:
 """
 
 from ._graph import PAPER_CLASS_NAMES, NodeTable, OccupancyGrid, PlaceGraph
-from ._pipeline import make_gvg_pipeline
+from ._pipeline import make_gvg_pipeline, make_paper_pipeline
 from .baselines import GraphCRFClassifier, LaserScanFeatures
 from .fusion import ConfidenceTreeFuser, fuse_confidence_trees
 from .metrics import labelled_accuracy, labelled_accuracy_score
@@ -38,5 +38,6 @@ __all__ = [
     "labelled_accuracy",
     "labelled_accuracy_score",
     "make_gvg_pipeline",
+    "make_paper_pipeline",
     "transductive_cross_validate",
 ]

@@ -223,6 +223,106 @@ def _cmd_experiment(args):
     return 0
 
 
+def _cmd_benchmark(args):
+    from .experiments import (
+        PROTOCOL_NAMES,
+        format_protocol_tables,
+        load_real_maps,
+        make_protocols,
+        make_synthetic_training_set,
+        protocol_estimators,
+        run_protocols,
+        summarize_protocols,
+    )
+
+    started = time.perf_counter()
+    out = _prepare_out(args.out, args.force)
+    data_dir = Path(args.data_dir)
+    if not data_dir.is_dir():
+        raise SystemExit(f"gvgplace: --data-dir {data_dir} is not a folder.")
+    maps = load_real_maps(data_dir, random_state=args.seed)
+    if not maps:
+        raise SystemExit(
+            f"gvgplace: no COLD or ipa map under {data_dir} (expected cold/ and ipa/)."
+        )
+    protocols = make_protocols(maps, protocols=args.protocols or PROTOCOL_NAMES)
+    n_synthetic = 2 if args.quick and args.synthetic is None else args.synthetic
+    synthetic = make_synthetic_training_set(n_synthetic, random_state=args.seed)
+    _log(
+        args,
+        f"{len(maps)} real maps, {len(synthetic)} synthetic buildings; protocols: "
+        + ", ".join(p.name for p in protocols),
+    )
+    estimators = protocol_estimators(args.estimators, random_state=args.seed)
+    results = run_protocols(
+        estimators,
+        protocols,
+        maps,
+        synthetic=synthetic,
+        transductive=not args.inductive,
+        progress=not args.quiet,
+    )
+    tables = format_protocol_tables(results)
+    figures = _worst_map_figures(results, maps, out)
+    record = {
+        "parameters": {
+            "data_dir": str(data_dir),
+            "protocols": [p.name for p in protocols],
+            "estimators": list(estimators),
+            "n_synthetic": len(synthetic),
+            "transductive": not args.inductive,
+            "seed": args.seed,
+        },
+        "versions": _versions(),
+        "summary": summarize_protocols(results),
+        "wall_time_s": time.perf_counter() - started,
+        "figures": figures,
+        **results,
+    }
+    _write_text(out / "results.json", json.dumps(_json_ready(record), indent=1))
+    _write_text(out / "results.md", "# gvgplace benchmark\n\n" + tables)
+    print(tables)
+    _log(args, f"wrote results.json, results.md and {len(figures)} figures to {out}")
+    return 0
+
+
+def _worst_map_figures(results, maps, out):
+    """One figure per protocol: the first estimator's worst map, errors marked."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from .plotting import plot_place_graph
+
+    names = []
+    for protocol in results["protocols"]:
+        rows = [
+            r
+            for r in protocol["rows"]
+            if r["estimator"] == protocol["rows"][0]["estimator"]
+        ]
+        worst = min(rows, key=lambda r: r["accuracy"])
+        key = f"{protocol['name']}|{worst['fold']}|{worst['estimator']}|{worst['map']}"
+        pred = np.asarray(results["predictions"][key])
+        graph = maps[worst["map"]]
+        errors = (graph.labels != -1) & (pred != graph.labels)
+        fig, axes = plt.subplots(1, 2, figsize=(15, 6))
+        plot_place_graph(graph, axes[0], title=f"{worst['map']}: true places")
+        plot_place_graph(
+            graph,
+            axes[1],
+            labels=pred,
+            errors=errors,
+            title=f"{worst['estimator']}: {100 * worst['accuracy']:.1f}% "
+            f"(majority {100 * worst['majority']:.1f}%), errors circled",
+        )
+        fname = f"worst-{protocol['name']}.png"
+        names.append(_write_figure(out / fname, fig))
+        plt.close(fig)
+    return names
+
+
 def _load_user_map(args):
     from .datasets import load_cold, read_ros_map
     from .gvg import extract_gvg
@@ -369,6 +469,37 @@ def _parser():
     )
     exp.add_argument("--quick", action="store_true", help="fewer epochs")
     exp.set_defaults(func=_cmd_experiment)
+
+    bench = sub.add_parser(
+        "benchmark",
+        help="cross-building protocols on the real maps, with trivial baselines",
+    )
+    common(bench, "gvgplace-benchmark")
+    bench.add_argument(
+        "--data-dir", required=True, help="folder with cold/ and ipa/ (shared/data)"
+    )
+    bench.add_argument(
+        "--protocols", nargs="*", default=None, help="subset of the protocols"
+    )
+    bench.add_argument(
+        "--estimators",
+        nargs="*",
+        default=None,
+        help="among default, paper, SPCoGVG, SVM, AdaBoost",
+    )
+    bench.add_argument(
+        "--synthetic",
+        type=int,
+        default=None,
+        help="synthetic buildings added to training (default: the recipe's)",
+    )
+    bench.add_argument(
+        "--inductive",
+        action="store_true",
+        help="keep the test maps out of training (default: unlabelled in it)",
+    )
+    bench.add_argument("--quick", action="store_true", help="2 synthetic buildings")
+    bench.set_defaults(func=_cmd_benchmark)
 
     cls = sub.add_parser("classify", help="label the places of your own map")
     common(cls, "gvgplace-classify")

@@ -6,7 +6,7 @@ from .fusion import ConfidenceTreeFuser
 from .multilayer import MultiLayerGVGTransformer
 from .neural_network import GraphRegularizedSAEClassifier
 
-__all__ = ["make_gvg_pipeline"]
+__all__ = ["make_gvg_pipeline", "make_paper_pipeline"]
 
 
 def make_gvg_pipeline(
@@ -75,6 +75,49 @@ def make_gvg_pipeline(
                         max_range=max_range,
                         random_state=random_state,
                         **classifier_params,
+                    )
+                ),
+            ),
+        ]
+    )
+
+
+def make_paper_pipeline(
+    n_layers=3, lambda_graph=1.0, *, random_state=None, n_jobs=None
+):
+    """The paper's exact configuration (Liao et al. 2016) as a Pipeline.
+
+    Sorted 180-beam ranges and their differences into a 720-100-24 stacked
+    autoencoder per layer, graph regularisation with ``lambda = 1``,
+    eq. 7's adjacency with ``alpha = 2/3, beta = 1/3``, a 30 m sensor and the
+    GVG's own node spacing: the configuration of version 0.1.0's
+    :func:`make_gvg_pipeline`, kept under this name for comparisons.
+
+    Parameters
+    ----------
+    n_layers : int, default=3
+    lambda_graph : float, default=1.0
+    random_state : int, RandomState instance or None, default=None
+    n_jobs : int, default=None
+
+    Returns
+    -------
+    pipeline : sklearn.pipeline.Pipeline
+
+    Examples
+    --------
+    >>> from sklearn_gvgplace import make_paper_pipeline
+    >>> make_paper_pipeline().get_params()["fuse__estimator__hidden_layer_sizes"]
+    (100, 24)
+    """
+    return Pipeline(
+        [
+            ("gvg", MultiLayerGVGTransformer(n_layers=n_layers, n_jobs=n_jobs)),
+            (
+                "fuse",
+                ConfidenceTreeFuser(
+                    GraphRegularizedSAEClassifier(
+                        lambda_graph=lambda_graph, random_state=random_state
                     )
                 ),
             ),

@@ -58,6 +58,35 @@ def _check_codes(codes):
     return {k: int(v) for k, v in codes.items()}
 
 
+def _furnished_free_cells(occupancy_png, shape, free_threshold, label_path):
+    """Free cells of a furnished map that lies on the label map's grid."""
+    if (
+        isinstance(free_threshold, bool)
+        or not isinstance(free_threshold, numbers.Integral)
+        or not 1 <= free_threshold <= 255
+    ):
+        raise ValueError(
+            "load_labelled_grid: free_threshold must be a grey value in 1..255, "
+            f"got {_io.safe_repr(free_threshold)}."
+        )
+    occ_path = _io.as_path(occupancy_png, "load_labelled_grid: occupancy_png")
+    grey, _ = _io.read_image(occ_path, what="occupancy map")
+    if grey.shape != shape:
+        raise _io.fail(
+            occ_path,
+            f"the occupancy map is {grey.shape[1]} x {grey.shape[0]} pixels but the "
+            f"label map {label_path} is {shape[1]} x {shape[0]}; both must lie on "
+            "the same grid.",
+        )
+    free = grey >= free_threshold
+    if not free.any():
+        raise _io.fail(
+            occ_path,
+            f"no pixel of the occupancy map is free (grey >= {free_threshold}).",
+        )
+    return free
+
+
 def load_labelled_grid(
     png_path,
     resolution=0.05,
@@ -75,6 +104,8 @@ def load_labelled_grid(
     random_state=None,
     max_pixels=_io.DEFAULT_MAX_PIXELS,
     name=None,
+    occupancy_png=None,
+    free_threshold=250,
 ):
     """Load a labelled floor map as a place graph: GVG, labels and laser scans.
 
@@ -130,7 +161,20 @@ def load_labelled_grid(
     max_pixels : int, default=100_000_000
         Pixel limit of the image (checked from its header before decoding).
     name : str, default=None
-        Name of the graph; None gives the file's stem.
+        Name of the graph; None gives the file's stem (of ``occupancy_png``
+        when it is given).
+    occupancy_png : str or path-like, default=None
+        A map of the same building on the same grid (same size, same
+        resolution) that defines what is free, for instance the furnished
+        maps of ``ipa_room_segmentation`` (``*_furnitures.png``): a cell is
+        free where its grey value (colour images are averaged over their
+        channels) is at least ``free_threshold``; everything darker is a wall,
+        furniture or outside. The occupancy grid, the GVG and the scans then
+        come from this map, and each free cell keeps the class of
+        ``png_path`` at that pixel (free cells with no class there are free
+        but unlabelled). None: the free cells are the labelled ones.
+    free_threshold : int, default=250
+        Grey value from which a pixel of ``occupancy_png`` is free.
 
     Returns
     -------
@@ -191,7 +235,8 @@ def load_labelled_grid(
             f"got {room_area_threshold!r}."
         )
     path = _io.as_path(png_path, "load_labelled_grid: png_path")
-    name = Path(path).stem if name is None else str(name)
+    stem_of = path if occupancy_png is None else occupancy_png
+    name = Path(stem_of).stem if name is None else str(name)
     pixels, _ = _io.read_image(
         path, max_pixels=max_pixels, what="labelled map", modes=("L",)
     )
@@ -201,6 +246,9 @@ def load_labelled_grid(
     for key, value in codes.items():
         category[pixels == value] = _MOZOS_CODE[key]
     free = category > 0
+    if occupancy_png is not None:
+        free = _furnished_free_cells(occupancy_png, pixels.shape, free_threshold, path)
+        category[~free] = 0
     if not free.any():
         raise _io.fail(
             path,

@@ -1,0 +1,70 @@
+"""Cross-building protocols on the real maps of ../shared/data.
+
+Every test map is scored beside its majority-class and stratified-random
+rates. Estimators: the default pipeline, the paper's configuration, SPCoGVG,
+SVM (and AdaBoost with --all). Synthetic buildings join every fold's training
+data (``--synthetic N``; the synthetic-real protocol trains on them alone).
+
+Run: ``python benchmarks/bench_generalization.py [--protocols cold-fr-sa ...]
+[--synthetic 6] [--estimators default paper SPCoGVG SVM] [--json out.json]``
+"""
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import torch
+
+from sklearn_gvgplace.experiments import (
+    PROTOCOL_NAMES,
+    format_protocol_tables,
+    load_real_maps,
+    make_protocols,
+    make_synthetic_training_set,
+    protocol_estimators,
+    run_protocols,
+)
+
+DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
+    parser.add_argument("--protocols", nargs="*", default=list(PROTOCOL_NAMES))
+    parser.add_argument("--estimators", nargs="*", default=None)
+    parser.add_argument("--synthetic", type=int, default=None)
+    parser.add_argument("--inductive", action="store_true")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", type=Path, default=None)
+    args = parser.parse_args(argv)
+    if not args.data_dir.is_dir():
+        raise SystemExit(f"no data folder at {args.data_dir}")
+    torch.set_num_threads(1)
+    start = time.perf_counter()
+    maps = load_real_maps(args.data_dir, random_state=args.seed)
+    synthetic = make_synthetic_training_set(args.synthetic, random_state=args.seed)
+    print(
+        f"loaded {len(maps)} real maps and {len(synthetic)} synthetic buildings "
+        f"in {time.perf_counter() - start:.1f} s",
+        file=sys.stderr,
+    )
+    estimators = protocol_estimators(args.estimators, random_state=args.seed)
+    results = run_protocols(
+        estimators,
+        make_protocols(maps, protocols=args.protocols),
+        maps,
+        synthetic=synthetic,
+        transductive=not args.inductive,
+        progress=True,
+    )
+    print(format_protocol_tables(results))
+    print(f"wall time {time.perf_counter() - start:.1f} s")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()

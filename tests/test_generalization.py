@@ -1,0 +1,240 @@
+"""Cross-building protocols, their scores and the furnished-map loader."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from PIL import Image
+from sklearn.linear_model import LogisticRegression
+from sklearn.pipeline import Pipeline, make_pipeline
+from sklearn.preprocessing import StandardScaler
+
+from sklearn_gvgplace import ConfidenceTreeFuser, MultiLayerGVGTransformer
+from sklearn_gvgplace.datasets import load_labelled_grid, make_office_building
+from sklearn_gvgplace.experiments import (
+    PROTOCOL_NAMES,
+    format_protocol_tables,
+    load_real_maps,
+    make_protocols,
+    run_protocols,
+    score_map,
+    summarize_protocols,
+    to_label_space,
+)
+
+DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="no ../shared/data")
+
+
+# ------------------------------------------------------------------ score_map
+def test_score_map_hand_computed():
+    y = np.array([1, 1, 1, 1, 3, 3, 2, -1, -1])
+    p = np.array([1, 1, 3, 1, 3, 1, 2, 2, 2])
+    s = score_map(y, p, train_labels=[1, 1, 3, 3, -1], classes=[1, 2, 3])
+    assert s["n"] == 7
+    assert s["accuracy"] == pytest.approx(5 / 7)
+    assert s["recall"] == {1: 0.75, 2: 1.0, 3: 0.5}
+    assert s["balanced_accuracy"] == pytest.approx((0.75 + 1 + 0.5) / 3)
+    assert s["majority"] == pytest.approx(4 / 7)
+    # Training draws 1 and 3 at 1/2 each; class 2 is never drawn.
+    assert s["stratified"] == pytest.approx(0.5 * 4 / 7 + 0.5 * 2 / 7)
+    assert s["ceiling"] == pytest.approx(6 / 7)
+    assert s["confusion"] == [[3, 0, 1], [0, 1, 0], [1, 0, 1]]
+
+
+def test_score_map_errors():
+    with pytest.raises(ValueError, match="shape"):
+        score_map([1, 2], [1])
+    with pytest.raises(ValueError, match="no labelled row"):
+        score_map([-1, -1], [1, 2])
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    st.lists(st.integers(1, 3), min_size=1, max_size=60),
+    st.randoms(use_true_random=False),
+)
+def test_score_map_invariants(labels, rnd):
+    y = np.array(labels)
+    p = np.array([rnd.choice([1, 2, 3]) for _ in labels])
+    s = score_map(y, p)
+    assert 0 <= s["accuracy"] <= 1 and 0 <= s["balanced_accuracy"] <= 1
+    # The majority rate is the best constant answer; stratified never beats it.
+    for c in (1, 2, 3):
+        assert np.mean(y == c) <= s["majority"] + 1e-12
+    assert s["stratified"] <= s["majority"] + 1e-12
+    assert sum(map(sum, s["confusion"])) == len(y)
+    assert score_map(y, y)["accuracy"] == 1.0
+
+
+# --------------------------------------------------------------- protocols
+def test_make_protocols_folds_never_test_on_training_maps():
+    names = [f"Freiburg/seq{i}" for i in (1, 2)] + [
+        f"Saarbrucken/seq{i}" for i in (1, 2, 3)
+    ]
+    names += ["intel", "Fr52", "Fr52-furnished", "Fr101"]
+    protocols = make_protocols(names)
+    assert [p.name for p in protocols] == list(PROTOCOL_NAMES)
+    for p in protocols:
+        for fold in p.folds:
+            assert not set(fold.train) & set(fold.test)
+            # The furnished version of a test building is not in training either.
+            bases = {t.split("-")[0] for t in fold.test}
+            assert not bases & set(fold.train)
+    loso = protocols[2]
+    assert len(loso.folds) == 5 and all(len(f.test) == 1 for f in loso.folds)
+    lobo = protocols[3]
+    assert [f.test for f in lobo.folds] == [
+        ["intel"],
+        ["Fr52", "Fr52-furnished"],
+        ["Fr101"],
+    ]
+    assert {f.label_space for f in protocols[4].folds} == {"paper", "mozos"}
+
+
+def test_make_protocols_skips_what_the_maps_do_not_allow():
+    assert [p.name for p in make_protocols(["Fr52"])] == ["synthetic-real"]
+    with pytest.raises(ValueError, match="unknown protocol"):
+        make_protocols(["Fr52"], protocols=["everything"])
+
+
+def test_to_label_space_mozos():
+    g = make_office_building("corridor", scale=0.35, random_state=1)
+    m = to_label_space(g, "mozos")
+    cat = g.node_attrs["category"]
+    assert set(np.unique(m.labels)) <= {-1, 1, 3, 4}
+    assert np.all(m.labels[cat == "doorway"] == 4)
+    rooms = (cat != "doorway") & np.isin(g.labels, [1, 2])
+    assert np.all(m.labels[rooms] == 1)
+    assert m.class_names[4] == "doorway"
+    assert to_label_space(g, "paper") is g
+    with pytest.raises(ValueError, match="space must be"):
+        to_label_space(g, "rooms")
+
+
+def _cheap_estimator():
+    return Pipeline(
+        [
+            ("gvg", MultiLayerGVGTransformer(n_layers=1)),
+            (
+                "fuse",
+                ConfidenceTreeFuser(
+                    make_pipeline(StandardScaler(), LogisticRegression(max_iter=500))
+                ),
+            ),
+        ]
+    )
+
+
+def test_run_protocols_on_tiny_maps():
+    a = make_office_building("corridor", scale=0.3, random_state=0, name="A")
+    b = make_office_building("loop", scale=0.3, random_state=1, name="B")
+    syn = make_office_building("T", scale=0.3, random_state=2, name="S")
+    maps = {"A": a, "B": b, "Am": to_label_space(a, "mozos")}
+    from sklearn_gvgplace.experiments import Fold, Protocol
+
+    protocols = [
+        Protocol("ab", "A to B", [Fold(["A"], ["B"], "paper")]),
+        Protocol("syn", "synthetic only", [Fold([], ["Am", "B"], "mozos")]),
+    ]
+    results = run_protocols(
+        {"logreg": _cheap_estimator()}, protocols, maps, synthetic=[syn]
+    )
+    rows = results["protocols"][0]["rows"]
+    assert [r["map"] for r in rows] == ["B"]
+    pred = np.asarray(results["predictions"]["ab|0|logreg|B"])
+    assert pred.shape == (b.n_nodes,)
+    assert rows[0]["accuracy"] == pytest.approx(
+        np.mean(pred[b.labels != -1] == b.labels[b.labels != -1])
+    )
+    syn_rows = results["protocols"][1]["rows"]
+    assert {r["map"] for r in syn_rows} == {"Am", "B"}
+    # Test maps are scored in their own labels; the training frequencies of
+    # the stratified rate are those of the relabelled synthetic building.
+    known = maps["Am"].labels[maps["Am"].labels != -1]
+    assert syn_rows[0]["majority"] == pytest.approx(
+        np.max(np.bincount(known)) / known.size
+    )
+    # Inductive runs predict the test map on its own and give the same shapes.
+    inductive = run_protocols(
+        {"logreg": _cheap_estimator()},
+        protocols[:1],
+        maps,
+        synthetic=[syn],
+        transductive=False,
+    )
+    assert len(inductive["predictions"]["ab|0|logreg|B"]) == b.n_nodes
+    summary = summarize_protocols(results)
+    assert summary["ab"]["logreg"]["n_maps"] == 1
+    text = format_protocol_tables(results)
+    assert "majority" in text and "**mean**" in text and "class 3" in text
+    with pytest.raises(ValueError, match="no labelled map"):
+        run_protocols({"logreg": _cheap_estimator()}, protocols[1:], maps)
+
+
+# -------------------------------------------------------- furnished loader
+def _write(path, img):
+    Image.fromarray(img).save(path)
+    return path
+
+
+def _floor(tmp_path):
+    labels = np.zeros((70, 120), dtype=np.uint8)
+    labels[5:25, 5:115] = 115  # corridor
+    labels[35:65, 30:90] = 77  # room
+    labels[25:35, 55:65] = 179  # door
+    furnished = np.where(labels > 0, 255, 0).astype(np.uint8)
+    furnished[45:55, 40:50] = 0  # a cabinet in the room
+    rgb = np.repeat(furnished[:, :, None], 3, axis=2)
+    return (
+        _write(tmp_path / "floor.png", labels),
+        _write(tmp_path / "floor_furnished.png", rgb),
+    )
+
+
+def test_furnished_map_takes_occupancy_from_the_furnished_image(tmp_path):
+    labels_png, furnished_png = _floor(tmp_path)
+    empty = load_labelled_grid(labels_png, random_state=0)
+    furnished = load_labelled_grid(
+        labels_png, occupancy_png=furnished_png, random_state=0
+    )
+    assert furnished.name == "floor_furnished"
+    # The cabinet is an obstacle of the grid and carries no label.
+    assert furnished.grid.occupied.sum() == empty.grid.occupied.sum() + 100
+    assert np.all(furnished.label_raster[45:55, 40:50] == 0)
+    assert sorted(furnished.class_counts()) == [1, 3, 4]
+    # Node labels are those of the label map where the node stands.
+    rows, cols = furnished.grid.world_to_cell(furnished.positions)
+    code = {77: 1, 115: 3, 179: 4}
+    raw = np.asarray(Image.open(labels_png))[rows, cols]
+    on_label = raw > 0
+    expected = np.array([code[v] for v in raw[on_label]])
+    assert np.mean(furnished.labels[on_label] == expected) > 0.9
+
+
+def test_furnished_map_errors(tmp_path):
+    labels_png, _ = _floor(tmp_path)
+    small = _write(tmp_path / "small.png", np.full((10, 10), 255, np.uint8))
+    with pytest.raises(ValueError, match="same grid"):
+        load_labelled_grid(labels_png, occupancy_png=small)
+    dark = _write(tmp_path / "dark.png", np.zeros((70, 120), np.uint8))
+    with pytest.raises(ValueError, match="no pixel of the occupancy map is free"):
+        load_labelled_grid(labels_png, occupancy_png=dark)
+    with pytest.raises(ValueError, match="free_threshold"):
+        load_labelled_grid(labels_png, occupancy_png=dark, free_threshold=0)
+    with pytest.raises(ValueError, match="does not exist"):
+        load_labelled_grid(labels_png, occupancy_png=tmp_path / "missing.png")
+
+
+@needs_data
+def test_real_furnished_maps_are_labelled_from_their_label_maps():
+    maps = load_real_maps(DATA)
+    for name in ("Fr52", "Fr101"):
+        empty, furnished = maps[name], maps[f"{name}-furnished"]
+        assert furnished.grid.shape == empty.grid.shape
+        # Furniture adds obstacles (2.5-4.4 % of the free cells, per the README).
+        added = furnished.grid.occupied & ~empty.grid.occupied
+        assert 0.02 < added.sum() / empty.grid.free.sum() < 0.1
+        assert set(furnished.class_counts()) >= {1, 3, 4}
