@@ -18,4 +18,7 @@ except ImportError:  # pragma: no cover - torch is a dependency
     pass
 
 # Running the package as a script is not a module to import for doctests.
-collect_ignore = ["sklearn_gvgplace/__main__.py"]
+collect_ignore = [
+    "sklearn_gvgplace/__main__.py",
+    "sklearn_gvgplace/pretrained/__main__.py",
+]

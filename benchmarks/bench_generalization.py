@@ -36,6 +36,9 @@ def main(argv=None):
     parser.add_argument("--protocols", nargs="*", default=list(PROTOCOL_NAMES))
     parser.add_argument("--estimators", nargs="*", default=None)
     parser.add_argument("--synthetic", type=int, default=None)
+    parser.add_argument("--variety", default="default")
+    parser.add_argument("--scale", type=float, default=1.0)
+    parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, default=None)
@@ -45,13 +48,19 @@ def main(argv=None):
     torch.set_num_threads(1)
     start = time.perf_counter()
     maps = load_real_maps(args.data_dir, random_state=args.seed)
-    synthetic = make_synthetic_training_set(args.synthetic, random_state=args.seed)
+    variety = None if args.variety == "none" else args.variety
+    synthetic = make_synthetic_training_set(
+        args.synthetic, variety=variety, scale=args.scale, random_state=args.seed
+    )
     print(
         f"loaded {len(maps)} real maps and {len(synthetic)} synthetic buildings "
         f"in {time.perf_counter() - start:.1f} s",
         file=sys.stderr,
     )
-    estimators = protocol_estimators(args.estimators, random_state=args.seed)
+    estimators = protocol_estimators(
+        args.estimators, random_state=args.seed, params=json.loads(args.params)
+    )
+    print(f"estimators: {estimators}", file=sys.stderr)
     results = run_protocols(
         estimators,
         make_protocols(maps, protocols=args.protocols),

@@ -45,8 +45,10 @@ SECTIONS = [
                     "ConfidenceTreeFuser",
                     "fuse_confidence_trees",
                     "make_gvg_pipeline",
+                    "make_paper_pipeline",
                 ],
             ),
+            ("Saving models", ["save_model", "load_model", "read_metadata"]),
             (
                 "Evaluation",
                 [
@@ -178,9 +180,11 @@ SECTIONS = [
     ),
     (
         "sklearn_gvgplace.experiments",
-        "``sklearn_gvgplace.experiments``: the paper's experiment",
+        "``sklearn_gvgplace.experiments``: the paper's experiment and the "
+        "cross-building protocols",
         "The leave-many-out runs, tables and figures behind ``gvgplace demo`` "
-        "and ``gvgplace experiment`` (see :doc:`cli`).",
+        "and ``gvgplace experiment``, and the cross-building protocols behind "
+        "``gvgplace benchmark`` (see :doc:`cli`; the figures are in ``docs/results.md``).",
         [
             (
                 "Experiment",
@@ -189,6 +193,50 @@ SECTIONS = [
                     "default_baselines",
                     "format_tables",
                     "save_figures",
+                ],
+            ),
+            (
+                "Cross-building protocols",
+                [
+                    "load_real_maps",
+                    "make_protocols",
+                    "run_protocols",
+                    "score_map",
+                    "summarize_protocols",
+                    "format_protocol_tables",
+                    "protocol_estimators",
+                    "make_synthetic_training_set",
+                    "to_label_space",
+                    "Fold",
+                    "Protocol",
+                    "PROTOCOL_NAMES",
+                    "LABEL_SPACES",
+                    "DEFAULT_N_SYNTHETIC",
+                    "DEFAULT_VARIETY",
+                ],
+            ),
+        ],
+    ),
+    (
+        "sklearn_gvgplace.persistence",
+        "``sklearn_gvgplace.persistence``: saving models without pickle",
+        "One safetensors file per model; see :doc:`model_format`.",
+        [("Persistence", ["save_model", "load_model", "read_metadata"])],
+    ),
+    (
+        "sklearn_gvgplace.pretrained",
+        "``sklearn_gvgplace.pretrained``: the shipped model",
+        "See :doc:`label_your_map`.",
+        [
+            (
+                "Pretrained model",
+                [
+                    "load_pretrained",
+                    "pretrained_report",
+                    "adapt_to_map",
+                    "build_pretrained",
+                    "pretrained_training_maps",
+                    "PRETRAINED_FILE",
                 ],
             )
         ],

@@ -18,6 +18,7 @@ from .metrics import labelled_accuracy, labelled_accuracy_score
 from .model_selection import LeaveManyOut, transductive_cross_validate
 from .multilayer import LayeredGraph, MultiLayerGVGTransformer
 from .neural_network import GraphRegularizedSAEClassifier
+from .persistence import load_model, read_metadata, save_model
 
 __version__ = "0.1.0"
 
@@ -37,7 +38,10 @@ __all__ = [
     "fuse_confidence_trees",
     "labelled_accuracy",
     "labelled_accuracy_score",
+    "load_model",
     "make_gvg_pipeline",
     "make_paper_pipeline",
+    "read_metadata",
+    "save_model",
     "transductive_cross_validate",
 ]

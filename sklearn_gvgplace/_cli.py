@@ -340,55 +340,135 @@ def _load_user_map(args):
     )
 
 
+class _Steps:
+    """One progress bar over the steps of a command, each step timed."""
+
+    def __init__(self, args, names):
+        from tqdm.auto import tqdm
+
+        self._bar = tqdm(
+            total=len(names), desc="gvgplace", disable=args.quiet, leave=False
+        )
+        self.times = {}
+
+    def run(self, name, func, *a, **kw):
+        self._bar.set_description(name)
+        start = time.perf_counter()
+        result = func(*a, **kw)
+        self.times[name] = time.perf_counter() - start
+        self._bar.update()
+        return result
+
+    def close(self):
+        self._bar.close()
+
+
+def _places_yaml(user, labels, confidence, names, frame_id="map"):
+    """The labelled places as YAML a navigation stack can read (metres, map frame)."""
+    import yaml
+
+    neighbours = [[] for _ in range(user.n_nodes)]
+    for a, b in user.edges.tolist():
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    places = [
+        {
+            "id": i,
+            "x": round(float(x), 3),
+            "y": round(float(y), 3),
+            "label": int(lab),
+            "class": names.get(int(lab), ""),
+            "confidence": round(float(c), 4),
+            "neighbors": sorted(neighbours[i]),
+        }
+        for i, ((x, y), lab, c) in enumerate(zip(user.positions, labels, confidence))
+    ]
+    doc = {
+        "frame_id": frame_id,
+        "map": user.name,
+        "classes": {int(k): v for k, v in names.items()},
+        "places": places,
+    }
+    return yaml.safe_dump(doc, sort_keys=False)
+
+
 def _cmd_classify(args):
-    import joblib
+    from ._graph import PAPER_CLASS_NAMES, NodeTable
 
-    from ._graph import NodeTable
-    from .datasets import make_buildings
-
+    started = time.perf_counter()
     out = _prepare_out(args.out, args.force)
-    user = _load_user_map(args)
+    steps = _Steps(args, ["map", "model", "labels", "files"])
+    user = steps.run("GVG and scans", _load_user_map, args)
     user = user.with_labels(np.full(user.n_nodes, -1))
     _log(args, f"{user.name}: {user.n_nodes} nodes, {user.n_edges} edges")
-    if args.model:
-        # joblib files are pickles: load only models you made or trust.
-        model = joblib.load(args.model)
-        X = NodeTable.from_graphs([user])
-        labels = model.predict(X)
+    from .persistence import load_model
+
+    try:
+        if args.model:
+            model = steps.run("loading the model", load_model, args.model)
+        else:
+            from .pretrained import load_pretrained
+
+            model = steps.run("loading the pretrained model", load_pretrained)
+    except (OSError, ValueError) as exc:
+        raise SystemExit(f"gvgplace: cannot load the model: {exc}") from None
+    X = NodeTable.from_graphs([user])
+    if args.adapt:
+        from .pretrained import adapt_to_map
+
+        _log(args, "adapting the model to the map (transductive refit, minutes)...")
+        (labels,), model = steps.run(
+            "adapting", adapt_to_map, model, [user], random_state=args.seed
+        )
+        proba = model.predict_proba(X)
     else:
-        from ._pipeline import make_gvg_pipeline
+        proba = steps.run("labelling", model.predict_proba, X)
+        labels = model.classes_[np.argmax(proba, axis=1)]
+    confidence = proba.max(axis=1)
+    if args.save_model:
+        from .persistence import save_model
 
-        scale = 0.5 if args.quick else 1.0
-        n = 3 if args.quick else 6
-        _log(args, f"training on {n} synthetic buildings, {user.name} unlabelled...")
-        train = make_buildings(n_buildings=n, scale=scale, random_state=args.seed)
-        X = NodeTable.from_graphs([*train, user])
-        params = _classifier_params(args)
-        model = make_gvg_pipeline(random_state=args.seed, **params)
-        model.fit(X, X.labels)
-        labels = model.predict(X)[X.map_ids == len(train)]
-        if args.save_model:
-            joblib.dump(model, args.save_model)
-    names = user.class_names
-    lines = ["node,x,y,label,class"] + [
-        f"{i},{x:.3f},{y:.3f},{lab},{names.get(int(lab), '')}"
-        for i, ((x, y), lab) in enumerate(zip(user.positions, labels))
+        save_model(model, args.save_model)
+    names = dict(PAPER_CLASS_NAMES)
+    names.update({int(k): v for k, v in user.class_names.items()})
+    lines = ["node,x,y,label,class,confidence"] + [
+        f"{i},{x:.3f},{y:.3f},{lab},{names.get(int(lab), '')},{c:.4f}"
+        for i, ((x, y), lab, c) in enumerate(zip(user.positions, labels, confidence))
     ]
-    _write_text(out / "labels.csv", "\n".join(lines) + "\n")
-    import matplotlib
 
-    from .plotting import plot_place_graph
+    def write_files():
+        _write_text(out / "labels.csv", "\n".join(lines) + "\n")
+        _write_text(out / "places.yaml", _places_yaml(user, labels, confidence, names))
+        import matplotlib
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+        from .plotting import plot_place_graph
 
-    fig, ax = plt.subplots(figsize=(9, 7))
-    plot_place_graph(user, ax, labels=labels, title=f"{user.name}: predicted places")
-    _write_figure(out / "labels.png", fig)
-    plt.close(fig)
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(9, 7))
+        plot_place_graph(
+            user, ax, labels=labels, title=f"{user.name}: predicted places"
+        )
+        _write_figure(out / "labels.png", fig)
+        plt.close(fig)
+
+    steps.run("writing", write_files)
+    steps.close()
     counts = dict(zip(*np.unique(labels, return_counts=True)))
-    print(f"{user.name}: " + ", ".join(f"class {k}: {v}" for k, v in counts.items()))
-    _log(args, f"wrote labels.csv and labels.png to {out}")
+    print(
+        f"{user.name}: "
+        + ", ".join(
+            f"class {k} ({names.get(int(k), '')}): {v}" for k, v in counts.items()
+        )
+        + f"; {time.perf_counter() - started:.1f} s"
+    )
+    _log(
+        args,
+        f"wrote labels.csv, places.yaml and labels.png to {out} ("
+        + ", ".join(f"{k} {v:.1f} s" for k, v in steps.times.items())
+        + ")",
+    )
     return 0
 
 
@@ -506,12 +586,19 @@ def _parser():
     cls.add_argument("map", help="a ROS map YAML or a COLD sequence folder")
     cls.add_argument(
         "--model",
-        help="a fitted pipeline saved with joblib "
-        "(a pickle: load only files you trust)",
+        help="a fitted model saved by sklearn_gvgplace.save_model (pickles are "
+        "refused: loading one can run any code)",
     )
-    cls.add_argument("--save-model", help="save the freshly trained pipeline here")
+    cls.add_argument(
+        "--save-model",
+        help="save the freshly trained model here (safetensors, no pickle)",
+    )
     cls.add_argument("--graph", choices=["topomap", "gvg"], default="gvg")
-    cls.add_argument("--quick", action="store_true", help="smaller training set")
+    cls.add_argument(
+        "--adapt",
+        action="store_true",
+        help="refit transductively with the map unlabelled in training (minutes)",
+    )
     cls.set_defaults(func=_cmd_classify)
 
     bld = sub.add_parser(

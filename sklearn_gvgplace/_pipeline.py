@@ -83,7 +83,7 @@ def make_gvg_pipeline(
 
 
 def make_paper_pipeline(
-    n_layers=3, lambda_graph=1.0, *, random_state=None, n_jobs=None
+    n_layers=3, lambda_graph=1.0, *, random_state=None, n_jobs=None, **classifier_params
 ):
     """The paper's exact configuration (Liao et al. 2016) as a Pipeline.
 
@@ -99,6 +99,9 @@ def make_paper_pipeline(
     lambda_graph : float, default=1.0
     random_state : int, RandomState instance or None, default=None
     n_jobs : int, default=None
+    **classifier_params : dict
+        Other parameters of :class:`GraphRegularizedSAEClassifier` (fewer
+        epochs for a quick run, torch threads, ...).
 
     Returns
     -------
@@ -117,7 +120,9 @@ def make_paper_pipeline(
                 "fuse",
                 ConfidenceTreeFuser(
                     GraphRegularizedSAEClassifier(
-                        lambda_graph=lambda_graph, random_state=random_state
+                        lambda_graph=lambda_graph,
+                        random_state=random_state,
+                        **classifier_params,
                     )
                 ),
             ),

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from sklearn_gvgplace import NodeTable, make_gvg_pipeline
+from sklearn_gvgplace import NodeTable, make_paper_pipeline, save_model
 from sklearn_gvgplace._cli import main
 from sklearn_gvgplace.datasets import make_office_building
 
@@ -64,22 +64,42 @@ def test_classify_a_ros_map_with_a_saved_model(tmp_path, capsys):
     g = make_office_building(scale=0.3, random_state=1)
     yaml_path = write_ros_map(tmp_path, g.grid)
     X = NodeTable.from_graphs([make_office_building(scale=0.3, random_state=2)])
-    model = make_gvg_pipeline(
+    model = make_paper_pipeline(
         n_layers=2,
         random_state=0,
         hidden_layer_sizes=(16, 8),
         pretrain_epochs=1,
         finetune_epochs=3,
     ).fit(X, X.labels)
-    joblib.dump(model, tmp_path / "model.joblib")
+    save_model(model, tmp_path / "model.safetensors")
     out = tmp_path / "out"
-    args = ["classify", str(yaml_path), "--model", str(tmp_path / "model.joblib")]
+    args = ["classify", str(yaml_path), "--model", str(tmp_path / "model.safetensors")]
     assert main([*args, "--out", str(out), "--quiet"]) == 0
     lines = (out / "labels.csv").read_text().splitlines()
-    assert lines[0] == "node,x,y,label,class"
-    labels = {int(line.split(",")[3]) for line in lines[1:]}
+    assert lines[0] == "node,x,y,label,class,confidence"
+    rows = [line.split(",") for line in lines[1:]]
+    labels = {int(r[3]) for r in rows}
     assert labels <= {1, 2, 3} and len(lines) > 20
+    assert all(1 / 3 <= float(r[5]) <= 1 for r in rows)
     assert Image.open(out / "labels.png").format == "PNG"
+    import yaml
+
+    places = yaml.safe_load((out / "places.yaml").read_text())
+    assert places["frame_id"] == "map" and len(places["places"]) == len(rows)
+    first = places["places"][0]
+    assert first["label"] == int(rows[0][3]) and first["x"] == float(rows[0][1])
+    # The graph's edges come along, in both directions.
+    some = next(p for p in places["places"] if p["neighbors"])
+    assert some["id"] in places["places"][some["neighbors"][0]]["neighbors"]
+
+
+def test_classify_refuses_a_pickled_model(tmp_path):
+    g = make_office_building(scale=0.3, random_state=1)
+    yaml_path = write_ros_map(tmp_path, g.grid)
+    joblib.dump({"not": "a model"}, tmp_path / "model.joblib")
+    args = ["classify", str(yaml_path), "--model", str(tmp_path / "model.joblib")]
+    with pytest.raises(SystemExit, match="pickle"):
+        main([*args, "--out", str(tmp_path / "out"), "--quiet"])
 
 
 def test_classify_rejects_unknown_inputs(tmp_path):

@@ -56,6 +56,12 @@ def chain(n):
             "inf in X is a laser beam without a return (as in ROS LaserScan) "
             "and reads as max_range; NaN is rejected"
         ),
+        "check_class_weight_classifiers": (
+            "the check's data hold negative values, which are no laser ranges "
+            "(the positive_only tag is not read by this check); class_weight "
+            "is tested on ranges in test_class_weight_balanced_raises_the_"
+            "recall_of_a_rare_class"
+        ),
     },
 )
 def test_sklearn_compatible(estimator, check):
@@ -387,3 +393,36 @@ def test_graph_term_helps_when_labels_are_ambiguous(seed):
         assert np.mean(clf.predict(X[labelled]) == y[labelled]) == 1.0
     assert acc[1.0] >= 0.9
     assert acc[1.0] - acc[0.0] >= 0.5
+
+
+def test_class_weight_balanced_raises_the_recall_of_a_rare_class():
+    from sklearn_gvgplace import GraphRegularizedSAEClassifier
+
+    rng = np.random.RandomState(0)
+    # Class 1 is rare and overlaps class 0: unweighted training favours 0.
+    X = np.vstack([rng.uniform(2, 6, (300, 4)), rng.uniform(3, 7, (20, 4))])
+    y = np.r_[np.zeros(300, int), np.ones(20, int)]
+    params = dict(
+        hidden_layer_sizes=(8, 4),
+        pretrain_epochs=2,
+        finetune_epochs=3,
+        max_range=10.0,
+        random_state=0,
+        sort_beams=False,
+    )
+    # Recall on fresh draws of the rare class (the training rows are learnt).
+    rare = rng.uniform(3, 7, (300, 4))
+    recall = {}
+    for cw in (None, "balanced", {1: 10.0}):
+        clf = GraphRegularizedSAEClassifier(class_weight=cw, **params).fit(X, y)
+        recall[str(cw)] = np.mean(clf.predict(rare) == 1)
+    assert recall["balanced"] > recall["None"]
+    assert recall["{1: 10.0}"] > recall["None"]
+
+
+def test_class_weight_is_validated():
+    from sklearn_gvgplace import GraphRegularizedSAEClassifier
+
+    X, y = np.ones((4, 3)), np.array([0, 1, 0, 1])
+    with pytest.raises(ValueError, match="class_weight"):
+        GraphRegularizedSAEClassifier(class_weight="inverse").fit(X, y)

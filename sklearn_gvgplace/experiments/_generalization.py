@@ -20,6 +20,7 @@ from .._graph import NodeTable
 
 __all__ = [
     "DEFAULT_N_SYNTHETIC",
+    "DEFAULT_VARIETY",
     "LABEL_SPACES",
     "PROTOCOL_NAMES",
     "Fold",
@@ -467,7 +468,17 @@ def run_protocols(
     return out
 
 
-def make_synthetic_training_set(n_buildings=None, *, random_state=0, n_jobs=None):
+#: Synthetic buildings of the default training recipe.
+DEFAULT_N_SYNTHETIC = 6
+
+#: Variety of the default recipe's synthetic buildings (see
+#: :func:`~sklearn_gvgplace.datasets.make_buildings`).
+DEFAULT_VARIETY = "realistic"
+
+
+def make_synthetic_training_set(
+    n_buildings=None, *, variety="default", random_state=0, n_jobs=None, **kwargs
+):
     """The synthetic buildings that the protocols add to training.
 
     Parameters
@@ -475,9 +486,14 @@ def make_synthetic_training_set(n_buildings=None, *, random_state=0, n_jobs=None
     n_buildings : int or None, default=None
         Number of buildings; None means the default recipe's
         (:data:`DEFAULT_N_SYNTHETIC`). 0 gives an empty list.
+    variety : str or None, default="default"
+        ``variety`` of :func:`~sklearn_gvgplace.datasets.make_buildings`;
+        ``"default"`` means the recipe's (:data:`DEFAULT_VARIETY`).
     random_state : int, default=0
     n_jobs : int, default=None
-        Parallel buildings, where the generator supports it.
+        Parallel buildings.
+    **kwargs : dict
+        Further arguments of ``make_buildings`` (``scale``, ...).
 
     Returns
     -------
@@ -488,14 +504,13 @@ def make_synthetic_training_set(n_buildings=None, *, random_state=0, n_jobs=None
     n = DEFAULT_N_SYNTHETIC if n_buildings is None else int(n_buildings)
     if n == 0:
         return []
-    return make_buildings(n, random_state=random_state)
+    variety = DEFAULT_VARIETY if variety == "default" else variety
+    return make_buildings(
+        n, variety=variety, random_state=random_state, n_jobs=n_jobs, **kwargs
+    )
 
 
-#: Synthetic buildings of the default training recipe.
-DEFAULT_N_SYNTHETIC = 6
-
-
-def protocol_estimators(names=None, *, random_state=0):
+def protocol_estimators(names=None, *, random_state=0, params=None):
     """The estimators the protocols compare, by name.
 
     Parameters
@@ -505,6 +520,9 @@ def protocol_estimators(names=None, *, random_state=0):
         ``"paper"`` (:func:`~sklearn_gvgplace.make_paper_pipeline`),
         ``"SPCoGVG"``, ``"SVM"``, ``"AdaBoost"``. None: all but AdaBoost.
     random_state : int, default=0
+    params : dict, default=None
+        ``set_params`` arguments applied to every estimator that has them
+        (e.g. ``{"fuse__estimator__class_weight": "balanced"}``).
 
     Returns
     -------
@@ -531,7 +549,13 @@ def protocol_estimators(names=None, *, random_state=0):
             f"protocol_estimators: unknown estimator {unknown[0]!r}; choose among "
             f"{list(factories)}."
         )
-    return {n: factories[n](random_state=random_state) for n in names}
+    out = {}
+    for n in names:
+        est = factories[n](random_state=random_state)
+        valid = est.get_params()
+        est.set_params(**{k: v for k, v in (params or {}).items() if k in valid})
+        out[n] = est
+    return out
 
 
 def _pct(value):

@@ -135,9 +135,12 @@ class FineTuneLoss(nn.Module):
     would also hand to ``forward`` and to the train split).
     """
 
-    def __init__(self, lambda_graph=0.0):
+    def __init__(self, lambda_graph=0.0, class_weight=None):
         super().__init__()
         self.lambda_graph = lambda_graph
+        # Per-class weights of the cross-entropy (None: all 1); a weighted
+        # mean over the labelled rows, as torch's cross_entropy computes it.
+        self.class_weight = class_weight
         self.graph = None
         self.last_parts = None
 
@@ -149,7 +152,14 @@ class FineTuneLoss(nn.Module):
         target, index = y_true
         labelled = target >= 0
         if bool(labelled.any()):
-            label_loss = nn.functional.cross_entropy(logits[labelled], target[labelled])
+            weight = self.class_weight
+            if weight is not None:
+                weight = torch.as_tensor(
+                    weight, dtype=logits.dtype, device=logits.device
+                )
+            label_loss = nn.functional.cross_entropy(
+                logits[labelled], target[labelled], weight=weight
+            )
         else:
             label_loss = logits.sum() * 0.0
         graph_loss = h.sum() * 0.0

@@ -231,6 +231,13 @@ class GraphRegularizedSAEClassifier(
         leaves torch's setting alone.
     verbose : int, default=0
         Verbosity of the skorch training loops (an epoch table per stage).
+    class_weight : dict, "balanced" or None, default=None
+        Weights of the classes in the cross-entropy of ``J_label``: None
+        gives every labelled row weight 1 (the paper); ``"balanced"``
+        weighs class c by ``n_labelled / (n_classes * n_c)``, as
+        scikit-learn's ``class_weight="balanced"``, so a class with few
+        labelled rows (meeting rooms, doorways) is not drowned by the
+        others; a dict maps labels to weights (missing labels weigh 1).
 
     Attributes
     ----------
@@ -314,6 +321,7 @@ class GraphRegularizedSAEClassifier(
         "device": [str, torch.device],
         "torch_num_threads": [Interval(Integral, 1, None, closed="left"), None],
         "verbose": ["verbose"],
+        "class_weight": [dict, StrOptions({"balanced"}), None],
     }
 
     def __init__(
@@ -333,6 +341,7 @@ class GraphRegularizedSAEClassifier(
         device="cpu",
         torch_num_threads=None,
         verbose=0,
+        class_weight=None,
     ):
         self.hidden_layer_sizes = hidden_layer_sizes
         self.lambda_graph = lambda_graph
@@ -348,6 +357,7 @@ class GraphRegularizedSAEClassifier(
         self.device = device
         self.torch_num_threads = torch_num_threads
         self.verbose = verbose
+        self.class_weight = class_weight
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -413,6 +423,17 @@ class GraphRegularizedSAEClassifier(
             **batching,
             **kwargs,
         )
+
+    def _class_weights(self, targets):
+        """Cross-entropy weight of each class index, or None for all 1."""
+        if self.class_weight is None:
+            return None
+        if isinstance(self.class_weight, str):  # "balanced"
+            from sklearn.utils.class_weight import compute_class_weight
+
+            index = np.arange(len(self.classes_))
+            return compute_class_weight("balanced", classes=index, y=targets).tolist()
+        return [float(self.class_weight.get(c, 1.0)) for c in self.classes_.tolist()]
 
     def _dataset(self, F, targets, dtype):
         X = torch.as_tensor(F, dtype=dtype, device=self.device)
@@ -510,6 +531,7 @@ class GraphRegularizedSAEClassifier(
                 n_samples,
                 generator,
                 criterion__lambda_graph=float(self.lambda_graph),
+                criterion__class_weight=self._class_weights(targets),
                 record_parts=True,
             )
             net.initialize()
