@@ -33,16 +33,32 @@ DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 CACHE = Path(__file__).resolve().parent / ".cache"
 
 
+N_QUANTILES = 16
+WIDTH = 36 + 2 * N_QUANTILES + 1
+
+
+def quantile_features(F, max_range=30.0):
+    """Quantiles of the ranges and of the absolute consecutive differences.
+
+    Sorted ranges are the paper's rotation-invariant input; their quantiles
+    are the same information at a fixed, small width, whatever the beams.
+    """
+    R = np.minimum(F, max_range)
+    D = np.abs(np.diff(R, axis=1, append=R[:, :1]))
+    qs = np.linspace(0.03, 0.97, N_QUANTILES)
+    return np.hstack([np.quantile(R, qs, axis=1).T, np.quantile(D, qs, axis=1).T])
+
+
 def layered_features(graph, transformer, featurizer):
-    """Per layer-1 node: features of every layer's scan, spread down."""
+    """Per layer-1 node: [laser | quantiles | q] of every layer, spread down."""
     layered = transformer.fit_transform(NodeTable.from_graphs([graph]))
     blocks = []
     for level in range(layered.n_layers):
-        F = featurizer(layered.features(level))
-        blocks.append(F[layered.ancestors(level)])
-        if level > 0:
-            q = layered.completeness(level)[layered.ancestors(level)]
-            blocks.append(q[:, None])
+        F = layered.features(level)
+        up = layered.ancestors(level)
+        blocks.append(featurizer(F)[up])
+        blocks.append(quantile_features(F)[up])
+        blocks.append(layered.completeness(level)[up][:, None])
     return np.hstack(blocks).astype(np.float32), layered.adjacency(0)
 
 
@@ -92,10 +108,16 @@ def make_classifier(kind, seed):
 
     if kind == "hgb":
         return HistGradientBoostingClassifier(
-            max_iter=200, learning_rate=0.1, class_weight="balanced", random_state=seed
+            max_iter=100,
+            max_leaf_nodes=15,
+            learning_rate=0.1,
+            class_weight="balanced",
+            random_state=seed,
         )
     if kind == "hgb-unbalanced":
-        return HistGradientBoostingClassifier(max_iter=200, random_state=seed)
+        return HistGradientBoostingClassifier(
+            max_iter=100, max_leaf_nodes=15, random_state=seed
+        )
     if kind == "logreg":
         return make_pipeline(
             StandardScaler(), LogisticRegression(max_iter=2000, class_weight="balanced")
@@ -110,14 +132,18 @@ def make_classifier(kind, seed):
     raise ValueError(kind)
 
 
-def columns(n_layers, width, layers):
-    """Column indices of the chosen layers in the spread-down feature matrix."""
-    cols, start = [], 0
-    for level in range(n_layers):
-        size = width + (level > 0)
-        if level in layers:
-            cols.extend(range(start, start + size))
-        start += size
+def columns(layers, kinds=("laser", "quant", "q")):
+    """Column indices of the chosen layers and feature kinds."""
+    spans = {
+        "laser": (0, 36),
+        "quant": (36, 36 + 2 * N_QUANTILES),
+        "q": (WIDTH - 1, WIDTH),
+    }
+    cols = []
+    for level in layers:
+        for kind in kinds:
+            lo, hi = spans[kind]
+            cols.extend(range(level * WIDTH + lo, level * WIDTH + hi))
     return np.array(cols)
 
 
@@ -128,11 +154,10 @@ def evaluate(variant, protocols, data, synthetic_names, seed=0):
         rows = []
         for fold in protocol.folds:
             space = fold.label_space
-            train = list(fold.train) + [f"{s}@{space}" for s in synthetic_names]
             n_syn = variant.get("n_synthetic", len(synthetic_names))
-            train = list(fold.train) + [
-                f"{s}@{space}" for s in synthetic_names[:n_syn]
-            ]
+            train = list(fold.train) + [f"{s}@{space}" for s in synthetic_names[:n_syn]]
+            if not train:
+                continue  # synthetic-real without synthetic buildings
             Xtr = np.vstack([data[n]["F"] for n in train])[:, variant["cols"]]
             ytr = np.concatenate([data[n]["y"] for n in train])
             real = np.concatenate(
@@ -144,8 +169,6 @@ def evaluate(variant, protocols, data, synthetic_names, seed=0):
             share = variant.get("real_weight")
             if share is not None and real[keep].any() and (~real[keep]).any():
                 w[real] = share * (~real & keep).sum() / (real & keep).sum()
-            if not real[keep].any() and not (~real[keep]).any():
-                continue
             clf = make_classifier(variant["clf"], seed)
             fit_kw = {}
             if share is not None:
@@ -185,6 +208,7 @@ def main(argv=None):
     parser.add_argument("--transformer", default="{}", help="JSON parameters")
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--only", nargs="*", default=None)
+    parser.add_argument("--max-rows-per-building", type=int, default=300)
     args = parser.parse_args(argv)
     start = time.perf_counter()
     from sklearn_gvgplace.datasets import make_buildings
@@ -201,34 +225,44 @@ def main(argv=None):
             graphs[f"{g.name}@{space}"] = to_label_space(g, space)
     for name, g in graphs.items():
         base = name.split("@")[0]
-        key = f"{base}|{args.seed}|{args.variety}|{tparams}|laser-v1"
+        key = f"{base}|{args.seed}|{args.variety}|{tparams}|laser-quant-v2"
         F, A = cached(key, lambda g=g: layered_features(g, transformer, laser_features))
-        data[name] = {"F": F, "A": A, "y": g.labels}
+        y = g.labels
+        if "@" in name and args.max_rows_per_building:
+            # GVG nodes 0.5 m apart are near-duplicates: a random subset of
+            # each synthetic building keeps the fits fast.
+            rng = np.random.default_rng(0)
+            drop = rng.permutation(len(y))[args.max_rows_per_building :]
+            y = y.copy()
+            y[drop] = -1
+        data[name] = {"F": F, "A": A, "y": y}
     print(f"features ready in {time.perf_counter() - start:.1f} s", file=sys.stderr)
     protocols = make_protocols(maps)
-    width = 36
-    n_layers = 3
     names = [g.name for g in synthetic]
-    all3 = columns(n_layers, width, [0, 1, 2])
+    all3 = columns([0, 1, 2])
     variants = {
+        "L123 hgb": {"cols": all3, "clf": "hgb"},
         "L123 hgb real=1": {"cols": all3, "clf": "hgb", "real_weight": 1.0},
         "L123 hgb real-only": {"cols": all3, "clf": "hgb", "n_synthetic": 0},
-        "L123 hgb syn3 real=1": {
-            "cols": all3, "clf": "hgb", "real_weight": 1.0, "n_synthetic": 3},
-        "L123 logreg real=1": {"cols": all3, "clf": "logreg", "real_weight": 1.0},
-        "L1 hgb": {"cols": columns(n_layers, width, [0]), "clf": "hgb"},
-        "L123 hgb": {"cols": columns(n_layers, width, [0, 1, 2]), "clf": "hgb"},
-        "L123 hgb smooth.5": {
-            "cols": columns(n_layers, width, [0, 1, 2]),
+        "L123 laser hgb real=1": {
+            "cols": columns([0, 1, 2], ["laser", "q"]),
             "clf": "hgb",
+            "real_weight": 1.0,
+        },
+        "L123 quant hgb real=1": {
+            "cols": columns([0, 1, 2], ["quant", "q"]),
+            "clf": "hgb",
+            "real_weight": 1.0,
+        },
+        "L1 hgb real=1": {"cols": columns([0]), "clf": "hgb", "real_weight": 1.0},
+        "L123 hgb real=1 smooth.5": {
+            "cols": all3,
+            "clf": "hgb",
+            "real_weight": 1.0,
             "smooth": 0.5,
         },
-        "L123 hgb-unbal": {
-            "cols": columns(n_layers, width, [0, 1, 2]),
-            "clf": "hgb-unbalanced",
-        },
-        "L123 logreg": {"cols": columns(n_layers, width, [0, 1, 2]), "clf": "logreg"},
-        "L123 mlp": {"cols": columns(n_layers, width, [0, 1, 2]), "clf": "mlp"},
+        "L123 logreg real=1": {"cols": all3, "clf": "logreg", "real_weight": 1.0},
+        "L123 mlp": {"cols": all3, "clf": "mlp"},
     }
     if args.only:
         variants = {k: v for k, v in variants.items() if k in args.only}

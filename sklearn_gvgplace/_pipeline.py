@@ -20,11 +20,22 @@ def make_gvg_pipeline(
     n_jobs=None,
     **classifier_params,
 ):
-    """The method of Liao et al. 2016 as a two-step Pipeline.
+    """The method of Liao et al. 2016 as a two-step Pipeline: the default.
 
     ``Pipeline([("gvg", MultiLayerGVGTransformer(...)),
     ("fuse", ConfidenceTreeFuser(GraphRegularizedSAEClassifier(...)))])``, so
     grid searches address ``gvg__n_layers`` or ``fuse__estimator__lambda_graph``.
+
+    Its defaults are those that did best on the cross-building protocols of
+    :mod:`sklearn_gvgplace.experiments` (``docs/results.md``): they are the
+    paper's own settings, which :func:`make_paper_pipeline` keeps under a name
+    of its own should the defaults move. What lifts the labels on unseen
+    buildings is the training data: add synthetic buildings of realistic
+    variety to the labelled maps
+    (:func:`~sklearn_gvgplace.experiments.make_synthetic_training_set`, as
+    the pretrained model of :func:`~sklearn_gvgplace.pretrained.load_pretrained`
+    does). A class-balanced loss (``class_weight="balanced"``) was measured
+    worse on COLD and is not the default.
 
     Parameters
     ----------

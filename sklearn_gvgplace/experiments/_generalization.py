@@ -25,6 +25,7 @@ __all__ = [
     "PROTOCOL_NAMES",
     "Fold",
     "Protocol",
+    "calibration_summary",
     "format_protocol_tables",
     "load_real_maps",
     "make_synthetic_training_set",
@@ -360,6 +361,72 @@ def _training_graphs(fold, maps, synthetic, transductive):
     return graphs, position
 
 
+def _predict_with_confidence(model, X):
+    """Labels, and the probability of each label when the model has one."""
+    if not hasattr(model, "predict_proba"):
+        return np.asarray(model.predict(X)), None
+    proba = np.asarray(model.predict_proba(X))
+    return np.asarray(model.classes_)[proba.argmax(axis=1)], proba.max(axis=1)
+
+
+def calibration_summary(results, estimator, maps, *, n_bins=10):
+    """Reliability of an estimator's confidence over every test map.
+
+    Parameters
+    ----------
+    results : dict
+        From :func:`run_protocols` (with ``"confidences"``).
+    estimator : str
+        Its name in the results.
+    maps : dict of str to PlaceGraph
+        The test maps, for their labels.
+    n_bins : int, default=10
+        Equal-width confidence bins on [0, 1].
+
+    Returns
+    -------
+    summary : dict
+        ``ece`` (expected calibration error: the share-weighted mean gap
+        between confidence and accuracy over the bins), and per bin
+        ``confidence``, ``accuracy`` and ``count``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sklearn_gvgplace import PlaceGraph
+    >>> from sklearn_gvgplace.experiments import calibration_summary
+    >>> g = PlaceGraph(np.zeros((4, 2)), [], labels=[1, 1, 2, 2], name="m")
+    >>> res = {"predictions": {"p|0|e|m": [1, 1, 2, 1]},
+    ...        "confidences": {"p|0|e|m": [0.9, 0.9, 0.6, 0.6]}}
+    >>> round(calibration_summary(res, "e", {"m": g})["ece"], 3)  # 0.5*0.1 + 0.5*0.1
+    0.1
+    """
+    conf, correct = [], []
+    for key, c in results.get("confidences", {}).items():
+        _, _, est, name = key.split("|")
+        if est != estimator:
+            continue
+        y = maps[name].labels
+        p = np.asarray(results["predictions"][key])
+        keep = y != -1
+        conf.append(np.asarray(c)[keep])
+        correct.append(p[keep] == y[keep])
+    if not conf:
+        raise ValueError(f"calibration_summary: no confidences of {estimator!r}.")
+    conf, correct = np.concatenate(conf), np.concatenate(correct)
+    edges = np.linspace(0, 1, n_bins + 1)
+    which = np.clip(np.digitize(conf, edges[1:-1]), 0, n_bins - 1)
+    bins, ece = [], 0.0
+    for b in range(n_bins):
+        m = which == b
+        if not m.any():
+            continue
+        acc, mean_conf = float(correct[m].mean()), float(conf[m].mean())
+        ece += m.mean() * abs(acc - mean_conf)
+        bins.append({"confidence": mean_conf, "accuracy": acc, "count": int(m.sum())})
+    return {"ece": float(ece), "bins": bins, "n": int(conf.size)}
+
+
 def run_protocols(
     estimators,
     protocols,
@@ -425,13 +492,17 @@ def run_protocols(
                 model = clone(estimator).fit(X, y)
                 fit_time = time.perf_counter() - start
                 if transductive:
-                    pred_all = np.asarray(model.predict(X))
+                    pred_all, conf_all = _predict_with_confidence(model, X)
                 for test_name in fold.test:
                     graph = maps[test_name]
                     if transductive:
-                        pred = pred_all[X.map_ids == position[test_name]]
+                        rows_m = X.map_ids == position[test_name]
+                        pred = pred_all[rows_m]
+                        conf = None if conf_all is None else conf_all[rows_m]
                     else:
-                        pred = np.asarray(model.predict(NodeTable.from_graphs([graph])))
+                        pred, conf = _predict_with_confidence(
+                            model, NodeTable.from_graphs([graph])
+                        )
                     scores = score_map(
                         graph.labels,
                         pred,
@@ -454,6 +525,8 @@ def run_protocols(
                     )
                     key = f"{protocol.name}|{k}|{name}|{test_name}"
                     out["predictions"][key] = pred.tolist()
+                    if conf is not None:
+                        out.setdefault("confidences", {})[key] = conf.tolist()
                 if progress:
                     accs = [r["accuracy"] for r in rows if r["fold"] == k]
                     print(
@@ -469,7 +542,7 @@ def run_protocols(
 
 
 #: Synthetic buildings of the default training recipe.
-DEFAULT_N_SYNTHETIC = 6
+DEFAULT_N_SYNTHETIC = 8
 
 #: Variety of the default recipe's synthetic buildings (see
 #: :func:`~sklearn_gvgplace.datasets.make_buildings`).
