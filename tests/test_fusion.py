@@ -201,3 +201,21 @@ def test_metadata_routing_of_fit_parameters():
     # Without routing, parameters go to the base estimator as they are.
     fuser = ConfidenceTreeFuser(LogisticRegression()).fit(X, y, sample_weight=weights)
     np.testing.assert_allclose(fuser.estimators_[0].coef_, direct.coef_, rtol=1e-6)
+
+
+def test_fuser_warns_when_a_layer_learns_the_unlabelled_marker():
+    from sklearn.linear_model import LogisticRegression
+
+    from sklearn_gvgplace import (
+        ConfidenceTreeFuser,
+        MultiLayerGVGTransformer,
+        NodeTable,
+    )
+    from sklearn_gvgplace.datasets import make_office_building
+
+    a = make_office_building("corridor", scale=0.3, random_state=0)
+    b = make_office_building("loop", scale=0.3, random_state=1)
+    X = NodeTable.from_graphs([a, b.with_labels(np.full(b.n_nodes, -1))])
+    layered = MultiLayerGVGTransformer(n_layers=2).fit_transform(X)
+    with pytest.warns(UserWarning, match="LabelledOnlyClassifier"):
+        ConfidenceTreeFuser(LogisticRegression(max_iter=50)).fit(layered, X.labels)

@@ -12,6 +12,7 @@ from sklearn.pipeline import Pipeline, make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 from sklearn_gvgplace import ConfidenceTreeFuser, MultiLayerGVGTransformer
+from sklearn_gvgplace.baselines import LabelledOnlyClassifier
 from sklearn_gvgplace.datasets import load_labelled_grid, make_office_building
 from sklearn_gvgplace.experiments import (
     PROTOCOL_NAMES,
@@ -121,7 +122,11 @@ def _cheap_estimator():
             (
                 "fuse",
                 ConfidenceTreeFuser(
-                    make_pipeline(StandardScaler(), LogisticRegression(max_iter=500))
+                    LabelledOnlyClassifier(
+                        make_pipeline(
+                            StandardScaler(), LogisticRegression(max_iter=500)
+                        )
+                    )
                 ),
             ),
         ]
@@ -238,3 +243,22 @@ def test_real_furnished_maps_are_labelled_from_their_label_maps():
         added = furnished.grid.occupied & ~empty.grid.occupied
         assert 0.02 < added.sum() / empty.grid.free.sum() < 0.1
         assert set(furnished.class_counts()) >= {1, 3, 4}
+
+
+def test_run_protocols_scores_each_layer_of_a_fuser():
+    from sklearn_gvgplace.experiments import Fold, Protocol
+
+    a = make_office_building("corridor", scale=0.3, random_state=0, name="A")
+    b = make_office_building("loop", scale=0.3, random_state=1, name="B")
+    est = _cheap_estimator().set_params(gvg__n_layers=2)
+    results = run_protocols(
+        {"lr": est},
+        [Protocol("ab", "A to B", [Fold(["A"], ["B"], "paper")])],
+        {"A": a, "B": b},
+    )
+    names = [r["estimator"] for r in results["protocols"][0]["rows"]]
+    assert names == ["lr", "lr L1", "lr L2"]
+    # The fused labels come with confidences in [1/3, 1]; the layers' do not.
+    conf = np.asarray(results["confidences"]["ab|0|lr|B"])
+    assert conf.shape == (b.n_nodes,) and conf.min() >= 1 / 3 - 1e-9
+    assert "ab|0|lr L2|B" not in results["confidences"]

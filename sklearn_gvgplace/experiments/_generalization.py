@@ -361,12 +361,29 @@ def _training_graphs(fold, maps, synthetic, transductive):
     return graphs, position
 
 
-def _predict_with_confidence(model, X):
-    """Labels, and the probability of each label when the model has one."""
-    if not hasattr(model, "predict_proba"):
-        return np.asarray(model.predict(X)), None
-    proba = np.asarray(model.predict_proba(X))
-    return np.asarray(model.classes_)[proba.argmax(axis=1)], proba.max(axis=1)
+def _predictions(model, X):
+    """``{"": (labels, confidence)}``, plus ``{" L<l>": (labels, None)}`` per layer.
+
+    The confidence is the probability of each label (None without
+    ``predict_proba``); a pipeline ending in a multi-layer
+    :class:`~sklearn_gvgplace.ConfidenceTreeFuser` also gives each layer's own
+    labels, spread down to the layer-1 nodes (the paper's per-layer tables).
+    """
+    if hasattr(model, "predict_proba"):
+        proba = np.asarray(model.predict_proba(X))
+        pred = np.asarray(model.classes_)[proba.argmax(axis=1)]
+        out = {"": (pred, proba.max(axis=1))}
+    else:
+        out = {"": (np.asarray(model.predict(X)), None)}
+    last = model[-1] if hasattr(model, "steps") else None
+    if hasattr(last, "predict_layer") and len(getattr(last, "estimators_", ())) > 1:
+        layered = model[:-1].transform(X)
+        for level in range(len(last.estimators_)):
+            out[f" L{level + 1}"] = (
+                np.asarray(last.predict_layer(layered, level)),
+                None,
+            )
+    return out
 
 
 def calibration_summary(results, estimator, maps, *, n_bins=10):
@@ -492,43 +509,47 @@ def run_protocols(
                 model = clone(estimator).fit(X, y)
                 fit_time = time.perf_counter() - start
                 if transductive:
-                    pred_all, conf_all = _predict_with_confidence(model, X)
+                    every = _predictions(model, X)
                 for test_name in fold.test:
                     graph = maps[test_name]
                     if transductive:
                         rows_m = X.map_ids == position[test_name]
-                        pred = pred_all[rows_m]
-                        conf = None if conf_all is None else conf_all[rows_m]
-                    else:
-                        pred, conf = _predict_with_confidence(
-                            model, NodeTable.from_graphs([graph])
-                        )
-                    scores = score_map(
-                        graph.labels,
-                        pred,
-                        train_labels=y,
-                        classes=sorted(
-                            set(LABEL_SPACES[fold.label_space])
-                            | set(np.unique(graph.labels).tolist()) - {-1}
-                        ),
-                    )
-                    rows.append(
-                        {
-                            "protocol": protocol.name,
-                            "estimator": name,
-                            "map": test_name,
-                            "fold": k,
-                            "train": list(fold.train),
-                            **scores,
-                            "fit_time": fit_time,
+                        found = {
+                            key: (p[rows_m], None if c is None else c[rows_m])
+                            for key, (p, c) in every.items()
                         }
+                    else:
+                        found = _predictions(model, NodeTable.from_graphs([graph]))
+                    classes = sorted(
+                        set(LABEL_SPACES[fold.label_space])
+                        | set(np.unique(graph.labels).tolist()) - {-1}
                     )
-                    key = f"{protocol.name}|{k}|{name}|{test_name}"
-                    out["predictions"][key] = pred.tolist()
-                    if conf is not None:
-                        out.setdefault("confidences", {})[key] = conf.tolist()
+                    for suffix, (pred, conf) in found.items():
+                        label = f"{name}{suffix}"
+                        scores = score_map(
+                            graph.labels, pred, train_labels=y, classes=classes
+                        )
+                        rows.append(
+                            {
+                                "protocol": protocol.name,
+                                "estimator": label,
+                                "map": test_name,
+                                "fold": k,
+                                "train": list(fold.train),
+                                **scores,
+                                "fit_time": fit_time,
+                            }
+                        )
+                        key = f"{protocol.name}|{k}|{label}|{test_name}"
+                        out["predictions"][key] = pred.tolist()
+                        if conf is not None:
+                            out.setdefault("confidences", {})[key] = conf.tolist()
                 if progress:
-                    accs = [r["accuracy"] for r in rows if r["fold"] == k]
+                    accs = [
+                        r["accuracy"]
+                        for r in rows
+                        if r["fold"] == k and r["estimator"] == name
+                    ]
                     print(
                         f"[{protocol.name} fold {k}] {name}: fit {fit_time:.1f} s, "
                         f"last acc {100 * accs[-1]:.1f}%",

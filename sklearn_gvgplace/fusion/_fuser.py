@@ -1,6 +1,7 @@
 """ConfidenceTreeFuser: one classifier per layer, fused on confidence trees."""
 
 import inspect
+import warnings
 from numbers import Integral
 
 import numpy as np
@@ -205,6 +206,22 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                     "when coarsened; use fewer layers."
                 )
             est.fit(layer.features, y_layer, **kwargs)
+            learnt = getattr(est, "classes_", None)
+            if (
+                learnt is not None
+                and np.isin(UNLABELLED, learnt)
+                and (y_layer == UNLABELLED).any()
+            ):
+                warnings.warn(
+                    f"The estimator of layer {level} learnt the unlabelled marker "
+                    f"{UNLABELLED} as a class (its classes_ are "
+                    f"{np.asarray(learnt).tolist()}): it is not semi-supervised. "
+                    "Wrap it in sklearn_gvgplace.baselines.LabelledOnlyClassifier "
+                    "to train it on the labelled rows only; its probabilities of "
+                    f"{UNLABELLED} are dropped here.",
+                    UserWarning,
+                    stacklevel=2,
+                )
             self.estimators_.append(est)
         return self
 

@@ -4,6 +4,7 @@ import hashlib
 import json
 import os
 import re
+import struct
 import tempfile
 from pathlib import Path
 
@@ -59,16 +60,34 @@ def _digest(doc_text, tensors):
     return h.hexdigest()
 
 
+def _canonical_header(data):
+    """The same safetensors bytes with the header's keys in sorted order.
+
+    safetensors writes the metadata entries in hash-map order, which changes
+    from one process to the next; sorting them makes a file a function of its
+    content, so that a rebuilt model is the same file bit for bit.
+    """
+    (n,) = struct.unpack("<Q", data[:8])
+    header = json.loads(data[8 : 8 + n])
+    text = json.dumps(header, sort_keys=True, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 8)  # the body stays 8-byte aligned
+    return struct.pack("<Q", len(text)) + text + data[8 + n :]
+
+
 def write_container(path, doc, tensors):
     """Write ``doc`` (JSON-able) and ``tensors`` to ``path``, atomically."""
     text = json.dumps(doc, ensure_ascii=True, allow_nan=False, separators=(",", ":"))
     metadata = {DOC_KEY: text, DIGEST_KEY: _digest(text, tensors)}
-    data = safetensors.numpy.save(tensors, metadata=metadata)
+    data = _canonical_header(safetensors.numpy.save(tensors, metadata=metadata))
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
+        # mkstemp makes a private file; give the usual permissions (umask).
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
