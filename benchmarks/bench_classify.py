@@ -16,22 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-from PIL import Image
-
-from sklearn_gvgplace.datasets import make_office_building
-
-
-def write_ros_map(folder, grid):
-    pixels = np.where(grid.occupied, 0, np.where(grid.unknown, 205, 254))
-    Image.fromarray(pixels.astype(np.uint8)).save(folder / "map.pgm")
-    (folder / "map.yaml").write_text(
-        "image: map.pgm\n"
-        f"resolution: {grid.resolution}\n"
-        f"origin: [{grid.origin[0]}, {grid.origin[1]}, 0.0]\n"
-        "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
-    )
-    return folder / "map.yaml"
+from sklearn_gvgplace.datasets import make_office_building, write_ros_map
 
 
 def main():
@@ -40,7 +25,7 @@ def main():
     g = make_office_building("T", scale=1.0, random_state=0)
     xmin, xmax, ymin, ymax = g.grid.extent
     print(f"map: {xmax - xmin:.0f} m x {ymax - ymin:.0f} m, {g.grid.shape} cells")
-    yaml_path = write_ros_map(work, g.grid)
+    yaml_path = write_ros_map(g.grid, work / "map.yaml")
     cache = work / "numba-cache"
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), TQDM_DISABLE="1")
     for run in ("first (empty numba cache)", "warm", "warm"):

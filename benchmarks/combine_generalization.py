@@ -5,21 +5,56 @@ the file's only estimator) in FILE are shown under NAME. Protocols missing
 from a file are left blank for that column.
 
 Run: ``python benchmarks/combine_generalization.py "default=d.json"
-"SPCoGVG=b.json:SPCoGVG" ... > tables.md``
+"SPCoGVG=b.json:SPCoGVG" ... > tables.md``; ``--summary`` prints one line
+per NAME instead: mean accuracy (worst map) per protocol, with the mean
+majority-class rate as the first line.
 """
 
 import json
 import sys
 
-from sklearn_gvgplace.experiments import format_protocol_tables
+from sklearn_gvgplace.experiments import format_protocol_tables, summarize_protocols
+
+ORDER = ["cold-fr-sa", "cold-sa-fr", "cold-loso", "ipa-lobo", "synthetic-real"]
+
+
+def summary_table(protocols, names):
+    summary = summarize_protocols({"protocols": protocols})
+    present = [p for p in ORDER if p in summary]
+    lines = [
+        "| Recipe | " + " | ".join(present) + " |",
+        "|:---|" + "---:|" * len(present),
+    ]
+    first = {p: next(iter(summary[p].values())) for p in present}
+    lines.append(
+        "| majority-class rate | "
+        + " | ".join(f"{100 * first[p]['majority']:.1f}" for p in present)
+        + " |"
+    )
+    for name in names:
+        cells = []
+        for p in present:
+            s = summary[p].get(name)
+            cells.append(
+                ""
+                if s is None
+                else f"{100 * s['mean']:.1f} ({100 * s['worst']:.1f}; "
+                f"{s['above_majority']}/{s['n_maps']})"
+            )
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    summary = "--summary" in argv
+    argv = [a for a in argv if a != "--summary"]
+    names = []
     merged = {}
     descriptions = {}
     for arg in argv:
         name, _, source = arg.partition("=")
+        names.append(name)
         path, _, estimator = source.partition(":")
         with open(path) as fh:
             results = json.load(fh)
@@ -34,13 +69,15 @@ def main(argv=None):
                 # JSON turned the integer class keys into strings.
                 r["recall"] = {int(k): v for k, v in r["recall"].items()}
             merged.setdefault(protocol["name"], []).extend(rows)
-    order = ["cold-fr-sa", "cold-sa-fr", "cold-loso", "ipa-lobo", "synthetic-real"]
     protocols = [
         {"name": p, "description": descriptions[p], "rows": merged[p]}
-        for p in order
+        for p in ORDER
         if p in merged
     ]
-    print(format_protocol_tables({"protocols": protocols}))
+    if summary:
+        print(summary_table(protocols, list(dict.fromkeys(names))))
+    else:
+        print(format_protocol_tables({"protocols": protocols}))
 
 
 if __name__ == "__main__":

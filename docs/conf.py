@@ -54,7 +54,7 @@ def _write_cli_help():
     columns = os.environ.get("COLUMNS")
     os.environ["COLUMNS"] = "88"
     try:
-        for command in ("", "demo", "experiment", "classify", "building"):
+        for command in ("", "demo", "experiment", "benchmark", "classify", "building"):
             buffer = io.StringIO()
             with contextlib.redirect_stdout(buffer), contextlib.suppress(SystemExit):
                 main([*command.split(), "--help"])

@@ -6,7 +6,6 @@ import json
 import os
 import platform
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -31,21 +30,9 @@ def _classifier_params(args):
 
 # ---------------------------------------------------------------- output files
 def _atomic_write_bytes(path, data):
-    """Write ``data`` to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        # mkstemp makes private files; give the usual permissions (umask).
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path.name
+    from .utils._files import atomic_write_bytes
+
+    return atomic_write_bytes(path, data)
 
 
 def _write_text(path, text):
@@ -333,7 +320,11 @@ def _load_user_map(args):
         return load_cold(path, graph=args.graph, random_state=args.seed)
     if path.suffix.lower() in (".yaml", ".yml"):
         ros = read_ros_map(path)
-        graph = extract_gvg(ros.grid, name=path.stem)
+        # ROS maps are often all called map.yaml: name them by their folder.
+        name = (
+            path.parent.name if path.stem == "map" and path.parent.name else path.stem
+        )
+        graph = extract_gvg(ros.grid, name=name)
         return simulate_scans(graph, random_state=args.seed)
     raise SystemExit(
         f"gvgplace: {path} is neither a ROS map YAML nor a COLD sequence folder."

@@ -3,11 +3,10 @@
 import json
 
 import joblib
-import numpy as np
 import pytest
 from PIL import Image
 
-from sklearn_gvgplace import NodeTable, make_paper_pipeline, save_model
+from sklearn_gvgplace import NodeTable, datasets, make_paper_pipeline, save_model
 from sklearn_gvgplace._cli import main
 from sklearn_gvgplace.datasets import make_office_building
 
@@ -49,15 +48,7 @@ def test_demo_quick_end_to_end(tmp_path, capsys):
 
 def write_ros_map(folder, grid):
     """A ROS map_server YAML + PGM of an OccupancyGrid."""
-    pixels = np.where(grid.occupied, 0, np.where(grid.unknown, 205, 254))
-    Image.fromarray(pixels.astype(np.uint8)).save(folder / "map.pgm")
-    (folder / "map.yaml").write_text(
-        "image: map.pgm\n"
-        f"resolution: {grid.resolution}\n"
-        f"origin: [{grid.origin[0]}, {grid.origin[1]}, 0.0]\n"
-        "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
-    )
-    return folder / "map.yaml"
+    return datasets.write_ros_map(grid, folder / "map.yaml")
 
 
 def test_classify_a_ros_map_with_a_saved_model(tmp_path, capsys):
@@ -91,6 +82,22 @@ def test_classify_a_ros_map_with_a_saved_model(tmp_path, capsys):
     # The graph's edges come along, in both directions.
     some = next(p for p in places["places"] if p["neighbors"])
     assert some["id"] in places["places"][some["neighbors"][0]]["neighbors"]
+
+
+def test_classify_uses_the_pretrained_model_by_default(tmp_path, capsys):
+    g = make_office_building("loop", scale=0.3, random_state=3)
+    yaml_path = write_ros_map(tmp_path, g.grid)
+    out = tmp_path / "out"
+    assert main(["classify", str(yaml_path), "--out", str(out), "--quiet"]) == 0
+    rows = [r.split(",") for r in (out / "labels.csv").read_text().splitlines()[1:]]
+    assert len(rows) > 20 and {int(r[3]) for r in rows} <= {1, 2, 3}
+    assert {p.name for p in out.iterdir()} == {
+        "labels.csv",
+        "labels.png",
+        "places.yaml",
+    }
+    printed = capsys.readouterr().out
+    assert "class" in printed and " s" in printed
 
 
 def test_classify_refuses_a_pickled_model(tmp_path):

@@ -10,7 +10,7 @@ from ._cold import (
     read_cold_topo_nodes,
 )
 from ._labelled_grid import LABELLED_GRID_CODES, MOZOS_CLASS_NAMES, load_labelled_grid
-from ._ros import RosMap, read_ros_map
+from ._ros import RosMap, read_ros_map, write_ros_map
 from ._synthetic import (
     ALL_BUILDING_STYLES,
     ARTEFACT_KINDS,
@@ -39,4 +39,5 @@ __all__ = [
     "read_cold_room_outlines",
     "read_cold_topo_nodes",
     "read_ros_map",
+    "write_ros_map",
 ]

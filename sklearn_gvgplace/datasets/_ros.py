@@ -11,7 +11,7 @@ import numpy as np
 from .._graph import OccupancyGrid
 from . import _io
 
-__all__ = ["RosMap", "read_ros_map"]
+__all__ = ["RosMap", "read_ros_map", "write_ros_map"]
 
 _MODES = ("trinary", "scale", "raw")
 
@@ -276,3 +276,53 @@ def pixels_to_occupancy(
     if mode == "scale" and alpha is not None:
         data[between[grey] & (np.asarray(alpha) == 0)] = -1
     return data
+
+
+def write_ros_map(grid, yaml_path, *, image_name=None):
+    """Write an occupancy grid as a ROS ``map_server`` map (YAML + PGM).
+
+    Trinary grey values: 0 occupied, 254 free, 205 unknown, row 0 at the top,
+    with ``negate: 0`` and the standard thresholds, so that
+    :func:`read_ros_map` reads the same occupied / free / unknown cells back.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The map (resolution and origin are written to the YAML).
+    yaml_path : str or path-like
+        The YAML file to write; the image is written beside it.
+    image_name : str, default=None
+        File name of the image; None: the YAML's stem with ``.pgm``.
+
+    Returns
+    -------
+    yaml_path : pathlib.Path
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from sklearn_gvgplace import OccupancyGrid
+    >>> from sklearn_gvgplace.datasets import read_ros_map, write_ros_map
+    >>> occupied = np.zeros((20, 30), dtype=bool)
+    >>> occupied[0, :] = True
+    >>> grid = OccupancyGrid.from_occupied(occupied, 0.05, (1.0, 2.0, 0.0))
+    >>> path = write_ros_map(grid, pathlib.Path(tempfile.mkdtemp()) / "floor.yaml")
+    >>> back = read_ros_map(path).grid
+    >>> bool((back.occupied == grid.occupied).all()), back.origin[:2]
+    (True, (1.0, 2.0))
+    """
+    from PIL import Image
+
+    yaml_path = Path(yaml_path)
+    image_name = f"{yaml_path.stem}.pgm" if image_name is None else str(image_name)
+    pixels = np.where(grid.occupied, 0, np.where(grid.unknown, 205, 254))
+    Image.fromarray(pixels.astype(np.uint8)).save(yaml_path.parent / image_name)
+    x, y, yaw = (float(v) for v in grid.origin)
+    yaml_path.write_text(
+        f"image: {image_name}\n"
+        f"resolution: {float(grid.resolution)!r}\n"
+        f"origin: [{x!r}, {y!r}, {yaw!r}]\n"
+        "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    return yaml_path

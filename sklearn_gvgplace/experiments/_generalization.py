@@ -44,6 +44,14 @@ LABEL_SPACES = {
     "mozos": {1: "room", 3: "corridor", 4: "doorway"},
 }
 
+#: The ipa floor maps of ``shared/data/ipa``: building -> (label map,
+#: furnished map on the same grid).
+IPA_FILES = {
+    "intel": ("training_intel.png", "lab_intel_furnitures.png"),
+    "Fr52": ("training_Fr52.png", "Freiburg52_scan_furnitures.png"),
+    "Fr101": ("training_Fr101.png", "Freiburg101_scan_furnitures.png"),
+}
+
 #: The protocols of :func:`make_protocols`, in the order they are run.
 PROTOCOL_NAMES = (
     "cold-fr-sa",
@@ -153,12 +161,7 @@ def load_real_maps(data_dir, *, random_state=0):
         for g in load_cold_sequences(cold, random_state=random_state):
             maps[g.name] = g
     ipa = data_dir / "ipa"
-    pairs = {
-        "intel": ("training_intel.png", "lab_intel_furnitures.png"),
-        "Fr52": ("training_Fr52.png", "Freiburg52_scan_furnitures.png"),
-        "Fr101": ("training_Fr101.png", "Freiburg101_scan_furnitures.png"),
-    }
-    for name, (labels_png, furnished_png) in pairs.items():
+    for name, (labels_png, furnished_png) in IPA_FILES.items():
         if not (ipa / labels_png).is_file():
             continue
         maps[name] = load_labelled_grid(
@@ -218,7 +221,7 @@ def make_protocols(names, *, protocols=None):
     fr = [n for n in names if n.startswith("Freiburg/")]
     sa = [n for n in names if n.startswith("Saarbrucken/")]
     cold = fr + sa
-    buildings = [n for n in ("intel", "Fr52", "Fr101") if n in names]
+    buildings = [n for n in IPA_FILES if n in names]
     out = []
     if "cold-fr-sa" in wanted and fr and sa:
         out.append(
@@ -260,7 +263,7 @@ def make_protocols(names, *, protocols=None):
         folds = []
         if cold:
             folds.append(Fold([], cold, "paper"))
-        ipa = [n for n in names if n.split("-")[0] in ("intel", "Fr52", "Fr101")]
+        ipa = [n for n in names if n.split("-")[0] in IPA_FILES]
         if ipa:
             folds.append(Fold([], ipa, "mozos"))
         if folds:

@@ -2,15 +2,13 @@
 
 import hashlib
 import json
-import os
 import re
 import struct
-import tempfile
-from pathlib import Path
 
 import safetensors
 import safetensors.numpy
 
+from ..utils._files import atomic_write_bytes
 from ._codec import CorruptModelError
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "read_container", "write_container"]
@@ -79,20 +77,7 @@ def write_container(path, doc, tensors):
     text = json.dumps(doc, ensure_ascii=True, allow_nan=False, separators=(",", ":"))
     metadata = {DOC_KEY: text, DIGEST_KEY: _digest(text, tensors)}
     data = _canonical_header(safetensors.numpy.save(tensors, metadata=metadata))
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        # mkstemp makes a private file; give the usual permissions (umask).
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write_bytes(path, data)
     return len(data)
 
 

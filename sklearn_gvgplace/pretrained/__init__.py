@@ -1,0 +1,25 @@
+"""A pretrained place classifier that labels a new map without refitting.
+
+``load_pretrained()`` returns the default pipeline fitted on synthetic
+buildings and on every labelled real map the package is tested on; the file
+ships inside the package, saved without pickle. ``python -m
+sklearn_gvgplace.pretrained build --data-dir PATH`` rebuilds it bit for bit.
+"""
+
+from ._model import (
+    PRETRAINED_FILE,
+    adapt_to_map,
+    build_pretrained,
+    load_pretrained,
+    pretrained_report,
+    pretrained_training_maps,
+)
+
+__all__ = [
+    "PRETRAINED_FILE",
+    "adapt_to_map",
+    "build_pretrained",
+    "load_pretrained",
+    "pretrained_report",
+    "pretrained_training_maps",
+]

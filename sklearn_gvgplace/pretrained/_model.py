@@ -1,0 +1,342 @@
+"""The shipped model: how it is built, loaded and adapted to a user's map."""
+
+from __future__ import annotations
+
+import json
+import time
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "PRETRAINED_FILE",
+    "adapt_to_map",
+    "build_pretrained",
+    "load_pretrained",
+    "pretrained_report",
+    "pretrained_training_maps",
+]
+
+#: File name of the shipped model inside the package.
+PRETRAINED_FILE = "gvgplace-default.safetensors"
+_REPORT_FILE = "gvgplace-default.report.json"
+
+
+def _shipped(name):
+    return resources.files("sklearn_gvgplace.pretrained").joinpath("_data", name)
+
+
+def pretrained_training_maps(data_dir, *, exclude=(), random_state=0):
+    """The labelled real maps the shipped model is trained on, in paper classes.
+
+    COLD's place graphs come with the paper's classes; the ipa floor maps (empty
+    and furnished) are read with ``classes="paper"``: a room is a space for
+    groups from 30 m^2 of connected room region, doorways are unlabelled.
+
+    Parameters
+    ----------
+    data_dir : str or path-like
+        The folder with ``cold/`` and ``ipa/``.
+    exclude : iterable of str, default=()
+        Map names, or building prefixes (``"Saarbrucken"``, ``"Fr52"``), to
+        leave out: a protocol rebuilds the model without its test building.
+    random_state : int, default=0
+
+    Returns
+    -------
+    maps : list of PlaceGraph
+    """
+    from ..datasets import load_cold_sequences, load_labelled_grid
+
+    data_dir = Path(data_dir)
+    exclude = tuple(exclude)
+
+    def excluded(name):
+        return any(
+            name == e or name.startswith(f"{e}/") or name.startswith(f"{e}-")
+            for e in exclude
+        )
+
+    maps = []
+    if (data_dir / "cold").is_dir():
+        maps += [
+            g
+            for g in load_cold_sequences(data_dir / "cold", random_state=random_state)
+            if not excluded(g.name)
+        ]
+    from ..experiments._generalization import IPA_FILES
+
+    ipa = data_dir / "ipa"
+    for name, (labels_png, furnished_png) in IPA_FILES.items():
+        if excluded(name) or not (ipa / labels_png).is_file():
+            continue
+        maps.append(
+            load_labelled_grid(
+                ipa / labels_png, classes="paper", name=name, random_state=random_state
+            )
+        )
+        if (ipa / furnished_png).is_file():
+            maps.append(
+                load_labelled_grid(
+                    ipa / labels_png,
+                    occupancy_png=ipa / furnished_png,
+                    classes="paper",
+                    name=f"{name}-furnished",
+                    random_state=random_state,
+                )
+            )
+    return maps
+
+
+def build_pretrained(
+    out,
+    data_dir,
+    *,
+    n_synthetic=None,
+    variety="default",
+    exclude=(),
+    random_state=0,
+    progress=False,
+    **synthetic_params,
+):
+    """Train the default pipeline on synthetic buildings and the real maps; save it.
+
+    The recipe of the shipped model: :func:`~sklearn_gvgplace.make_gvg_pipeline`
+    with its defaults, fitted on the synthetic buildings of
+    :func:`~sklearn_gvgplace.experiments.make_synthetic_training_set` and every
+    labelled real map of ``data_dir`` (:func:`pretrained_training_maps`), with
+    one torch thread so that a rebuild gives the same file bit for bit.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The model file to write (with a ``.report.json`` beside it).
+    data_dir : str or path-like
+        The folder with ``cold/`` and ``ipa/``.
+    n_synthetic : int, default=None
+        Synthetic buildings; None: the recipe's.
+    variety : str, default="default"
+        Their variety; ``"default"``: the recipe's.
+    exclude : iterable of str, default=()
+        Real maps or buildings left out (see :func:`pretrained_training_maps`).
+    random_state : int, default=0
+    progress : bool, default=False
+    **synthetic_params : dict
+        Further arguments of ``make_buildings`` (``scale``, ...), for small
+        test builds; the shipped model uses none.
+
+    Returns
+    -------
+    model : Pipeline
+        The fitted pipeline.
+    report : dict
+        What it was trained on, its parameters and the fit time.
+    """
+    import torch
+
+    from .. import NodeTable, __version__, make_gvg_pipeline
+    from ..experiments import make_synthetic_training_set
+    from ..persistence import save_model
+
+    start = time.perf_counter()
+    synthetic = make_synthetic_training_set(
+        n_synthetic, variety=variety, random_state=random_state, **synthetic_params
+    )
+    real = pretrained_training_maps(
+        data_dir, exclude=exclude, random_state=random_state
+    )
+    graphs = synthetic + real
+    X = NodeTable.from_graphs(graphs)
+    model = make_gvg_pipeline(random_state=random_state)
+    previous = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        if progress:
+            print(f"fitting on {len(graphs)} maps, {len(X)} nodes ...", flush=True)
+        model.fit(X, X.labels)
+    finally:
+        torch.set_num_threads(previous)
+    fit_time = time.perf_counter() - start
+    _zero_durations(model)
+    report = {
+        "package_version": __version__,
+        "recipe": "make_gvg_pipeline() defaults",
+        "parameters": {
+            k: repr(v)
+            for k, v in model.get_params(deep=True).items()
+            if "__" in k and not hasattr(v, "get_params")
+        },
+        "random_state": random_state,
+        "classes": {int(k): v for k, v in _class_names().items()},
+        "training_maps": [
+            {
+                "name": g.name,
+                "kind": "synthetic" if i < len(synthetic) else "real",
+                "nodes": int(g.n_nodes),
+                "labels": {int(k): int(v) for k, v in g.class_counts().items()},
+            }
+            for i, g in enumerate(graphs)
+        ],
+        "excluded": list(exclude),
+        "synthetic": {
+            "n_buildings": len(synthetic),
+            "variety": variety,
+            **{k: repr(v) for k, v in synthetic_params.items()},
+        },
+        "n_nodes": int(len(X)),
+        "fit_time_s": round(fit_time, 1),
+    }
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    summary = {
+        "training_maps": [m["name"] for m in report["training_maps"]],
+        "n_nodes": report["n_nodes"],
+        "classes": report["classes"],
+    }
+    save_model(model, out, metadata=summary)
+    out.with_name(out.name.replace(".safetensors", "") + ".report.json").write_text(
+        json.dumps(report, indent=1) + "\n"
+    )
+    return model, report
+
+
+def _zero_durations(model):
+    """Set the epoch durations of every skorch history to 0.
+
+    They are wall-clock times: left in, two builds of the same model would
+    differ in those bytes only. Everything else a fit stores is a function of
+    the data, the parameters and the seed.
+    """
+    stack = [model]
+    seen = set()
+    while stack:
+        obj = stack.pop()
+        if id(obj) in seen:
+            continue
+        seen.add(id(obj))
+        history = getattr(getattr(obj, "net_", None), "history", None)
+        if history is not None:
+            for epoch in history:
+                if "dur" in epoch:
+                    epoch["dur"] = 0.0
+        if hasattr(obj, "steps"):
+            stack += [step for _, step in obj.steps]
+        stack += list(getattr(obj, "estimators_", []) or [])
+        for attr in ("estimator_", "estimator"):
+            sub = getattr(obj, attr, None)
+            if hasattr(sub, "get_params"):
+                stack.append(sub)
+
+
+def _class_names():
+    from .._graph import PAPER_CLASS_NAMES
+
+    return dict(PAPER_CLASS_NAMES)
+
+
+def load_pretrained(path=None):
+    """The pretrained place classifier, ready to ``predict`` new maps.
+
+    A :func:`~sklearn_gvgplace.make_gvg_pipeline` fitted on synthetic
+    buildings and the labelled real maps the package was tested on (COLD
+    Freiburg and Saarbruecken, the Intel lab, Freiburg 52 and 101, empty and
+    furnished), saved without pickle (:func:`~sklearn_gvgplace.save_model`).
+    It labels the paper's classes 1 (space for few people), 2 (space for
+    groups) and 3 (corridor). See :func:`pretrained_report` for what it was
+    trained on and how it scores.
+
+    Parameters
+    ----------
+    path : str or path-like, default=None
+        Another model file to load; None: the one shipped in the package.
+
+    Returns
+    -------
+    model : Pipeline
+        Fitted; ``model.predict(NodeTable.from_graphs([graph]))`` labels the
+        nodes of a new map without refitting.
+
+    Examples
+    --------
+    >>> from sklearn_gvgplace import NodeTable
+    >>> from sklearn_gvgplace.datasets import make_office_building
+    >>> from sklearn_gvgplace.pretrained import load_pretrained
+    >>> model = load_pretrained()
+    >>> g = make_office_building("corridor", scale=0.4, random_state=5)
+    >>> labels = model.predict(NodeTable.from_graphs([g]))
+    >>> labels.shape == (g.n_nodes,), set(labels.tolist()) <= {1, 2, 3}
+    (True, True)
+    """
+    from ..persistence import load_model
+
+    if path is None:
+        shipped = _shipped(PRETRAINED_FILE)
+        if not shipped.is_file():
+            raise FileNotFoundError(
+                "The pretrained model file is missing from this installation "
+                f"({shipped}); rebuild it with `python -m sklearn_gvgplace."
+                "pretrained build --data-dir PATH`."
+            )
+        with resources.as_file(shipped) as file:
+            return load_model(file)
+    return load_model(path)
+
+
+def pretrained_report():
+    """What the shipped model was trained on, its parameters and its scores.
+
+    Returns
+    -------
+    report : dict
+        The training report written by :func:`build_pretrained` (training
+        maps with their label counts, parameters, fit time) and, when
+        measured, ``"protocols"``: its scores on the cross-building protocols.
+    """
+    return json.loads(_shipped(_REPORT_FILE).read_text())
+
+
+def adapt_to_map(
+    model, graphs, *, n_synthetic=None, random_state=0, **synthetic_params
+):
+    """Refit a model transductively with the user's maps unlabelled in training.
+
+    The paper's semi-supervised step: a clone of ``model`` is fitted on the
+    synthetic training buildings (labelled) and ``graphs`` (every label -1),
+    so the user's scans take part in the autoencoders' pretraining and in the
+    graph term; the user's maps are then labelled by it. Minutes, not
+    seconds: use :func:`load_pretrained`'s model directly for a quick answer.
+
+    Parameters
+    ----------
+    model : Pipeline
+        An estimator to clone (its parameters are kept, its fit is not).
+    graphs : list of PlaceGraph
+        The user's maps.
+    n_synthetic : int, default=None
+        Synthetic buildings; None: the recipe's.
+    random_state : int, default=0
+    **synthetic_params : dict
+        Further arguments of ``make_buildings`` (``scale``, ...).
+
+    Returns
+    -------
+    labels : list of ndarray
+        Per map, the label of every node.
+    adapted : estimator
+        The refitted clone.
+    """
+    from sklearn.base import clone
+
+    from .._graph import NodeTable
+    from ..experiments import make_synthetic_training_set
+
+    synthetic = make_synthetic_training_set(
+        n_synthetic, random_state=random_state, **synthetic_params
+    )
+    user = [g.with_labels(np.full(g.n_nodes, -1)) for g in graphs]
+    X = NodeTable.from_graphs(synthetic + user)
+    adapted = clone(model).fit(X, X.labels)
+    pred = np.asarray(adapted.predict(X))
+    labels = [pred[X.map_ids == len(synthetic) + i] for i in range(len(user))]
+    return labels, adapted

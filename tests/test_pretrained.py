@@ -1,0 +1,75 @@
+"""The shipped model: loading, predicting, rebuilding bit for bit, adapting."""
+
+import numpy as np
+import pytest
+
+from sklearn_gvgplace import PAPER_CLASS_NAMES, NodeTable, load_model
+from sklearn_gvgplace.datasets import make_office_building
+from sklearn_gvgplace.pretrained import (
+    adapt_to_map,
+    build_pretrained,
+    load_pretrained,
+    pretrained_report,
+)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_pretrained()
+
+
+def test_pretrained_labels_a_new_map_without_refitting(model):
+    g = make_office_building("T", scale=0.35, random_state=11)
+    X = NodeTable.from_graphs([g])
+    proba = model.predict_proba(X)
+    labels = model.predict(X)
+    assert proba.shape == (g.n_nodes, 3)
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0, rtol=1e-6)
+    assert set(labels.tolist()) <= {1, 2, 3}
+    np.testing.assert_array_equal(labels, model.classes_[proba.argmax(axis=1)])
+    # Better than "every node is the most frequent class" on this building.
+    known = g.labels != -1
+    majority = np.max(np.bincount(g.labels[known])) / known.sum()
+    assert np.mean(labels[known] == g.labels[known]) > majority
+
+
+def test_pretrained_report_describes_the_training_data():
+    report = pretrained_report()
+    kinds = {m["kind"] for m in report["training_maps"]}
+    assert "synthetic" in kinds
+    assert report["n_nodes"] == sum(m["nodes"] for m in report["training_maps"])
+    assert report["classes"] == {str(k): v for k, v in PAPER_CLASS_NAMES.items()}
+    assert "fuse__estimator__lambda_graph" in report["parameters"]
+
+
+def test_build_is_reproducible_bit_for_bit(tmp_path):
+    kw = dict(n_synthetic=1, variety=None, scale=0.3, random_state=3)
+    model, report = build_pretrained(tmp_path / "a.safetensors", tmp_path, **kw)
+    build_pretrained(tmp_path / "b.safetensors", tmp_path, **kw)
+    a = (tmp_path / "a.safetensors").read_bytes()
+    assert a == (tmp_path / "b.safetensors").read_bytes()
+    assert (tmp_path / "a.report.json").is_file()
+    assert [m["kind"] for m in report["training_maps"]] == ["synthetic"]
+    loaded = load_model(tmp_path / "a.safetensors")
+    g = make_office_building("loop", scale=0.3, random_state=4)
+    X = NodeTable.from_graphs([g])
+    np.testing.assert_array_equal(loaded.predict_proba(X), model.predict_proba(X))
+
+
+def test_adapt_refits_with_the_map_unlabelled(model):
+    g = make_office_building("corridor", scale=0.3, random_state=8)
+    (labels,), adapted = adapt_to_map(
+        model, [g], n_synthetic=1, variety=None, scale=0.3, random_state=0
+    )
+    assert labels.shape == (g.n_nodes,)
+    assert set(labels.tolist()) <= {1, 2, 3}
+    assert adapted is not model
+    assert (
+        adapted.get_params()["fuse__estimator__lambda_graph"]
+        == (model.get_params()["fuse__estimator__lambda_graph"])
+    )
+
+
+def test_missing_model_file_says_how_to_rebuild(tmp_path):
+    with pytest.raises(OSError):
+        load_pretrained(tmp_path / "none.safetensors")
