@@ -204,6 +204,8 @@ SECTIONS = [
                     "score_map",
                     "summarize_protocols",
                     "format_protocol_tables",
+                    "save_worst_map_figures",
+                    "calibration_summary",
                     "protocol_estimators",
                     "make_synthetic_training_set",
                     "to_label_space",

@@ -219,6 +219,7 @@ def _cmd_benchmark(args):
         make_synthetic_training_set,
         protocol_estimators,
         run_protocols,
+        save_worst_map_figures,
         summarize_protocols,
     )
 
@@ -250,7 +251,7 @@ def _cmd_benchmark(args):
         progress=not args.quiet,
     )
     tables = format_protocol_tables(results)
-    figures = _worst_map_figures(results, maps, out)
+    figures = save_worst_map_figures(results, maps, out, write=_write_figure)
     record = {
         "parameters": {
             "data_dir": str(data_dir),
@@ -271,43 +272,6 @@ def _cmd_benchmark(args):
     print(tables)
     _log(args, f"wrote results.json, results.md and {len(figures)} figures to {out}")
     return 0
-
-
-def _worst_map_figures(results, maps, out):
-    """One figure per protocol: the first estimator's worst map, errors marked."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    from .plotting import plot_place_graph
-
-    names = []
-    for protocol in results["protocols"]:
-        rows = [
-            r
-            for r in protocol["rows"]
-            if r["estimator"] == protocol["rows"][0]["estimator"]
-        ]
-        worst = min(rows, key=lambda r: r["accuracy"])
-        key = f"{protocol['name']}|{worst['fold']}|{worst['estimator']}|{worst['map']}"
-        pred = np.asarray(results["predictions"][key])
-        graph = maps[worst["map"]]
-        errors = (graph.labels != -1) & (pred != graph.labels)
-        fig, axes = plt.subplots(1, 2, figsize=(15, 6))
-        plot_place_graph(graph, axes[0], title=f"{worst['map']}: true places")
-        plot_place_graph(
-            graph,
-            axes[1],
-            labels=pred,
-            errors=errors,
-            title=f"{worst['estimator']}: {100 * worst['accuracy']:.1f}% "
-            f"(majority {100 * worst['majority']:.1f}%), errors circled",
-        )
-        fname = f"worst-{protocol['name']}.png"
-        names.append(_write_figure(out / fname, fig))
-        plt.close(fig)
-    return names
 
 
 def _load_user_map(args):

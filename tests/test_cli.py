@@ -1,6 +1,7 @@
 """The gvgplace command line: demo, classify, building; safe output writing."""
 
 import json
+from pathlib import Path
 
 import joblib
 import pytest
@@ -114,3 +115,23 @@ def test_classify_rejects_unknown_inputs(tmp_path):
     bogus.write_text("hello")
     with pytest.raises(SystemExit, match="neither a ROS map YAML"):
         main(["classify", str(bogus), "--out", str(tmp_path / "o"), "--quiet"])
+
+
+DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+@pytest.mark.skipif(not (DATA / "cold").is_dir(), reason="no ../shared/data")
+def test_benchmark_writes_tables_with_trivial_baselines(tmp_path):
+    out = tmp_path / "bench"
+    args = ["benchmark", "--data-dir", str(DATA), "--protocols", "cold-sa-fr"]
+    args += ["--estimators", "SVM", "--synthetic", "1", "--out", str(out), "--quiet"]
+    assert main(args) == 0
+    record = json.loads((out / "results.json").read_text())
+    rows = record["protocols"][0]["rows"]
+    assert {r["map"] for r in rows} == {f"Freiburg/seq{i}" for i in (1, 2, 3)}
+    for r in rows:
+        assert 0 <= r["accuracy"] <= 1 and 0 < r["majority"] <= 1
+    assert record["summary"]["cold-sa-fr"]["SVM"]["n_maps"] == 3
+    text = (out / "results.md").read_text()
+    assert "majority" in text and "stratified" in text
+    assert Image.open(out / "worst-cold-sa-fr.png").format == "PNG"

@@ -32,6 +32,7 @@ __all__ = [
     "make_protocols",
     "protocol_estimators",
     "run_protocols",
+    "save_worst_map_figures",
     "score_map",
     "summarize_protocols",
     "to_label_space",
@@ -776,3 +777,60 @@ def format_protocol_tables(results):
             lines.append(f"| {e} | " + " | ".join(cells) + " |")
         out.append("\n".join(lines) + "\n")
     return "\n".join(out)
+
+
+def save_worst_map_figures(results, maps, out, *, estimator=None, write=None):
+    """One figure per protocol: an estimator's worst test map, errors circled.
+
+    Parameters
+    ----------
+    results : dict
+        From :func:`run_protocols`.
+    maps : dict of str to PlaceGraph
+        The test maps.
+    out : str or path-like
+        Folder of the PNG files ``worst-<protocol>.png``.
+    estimator : str, default=None
+        Whose predictions; None: the first estimator of each protocol.
+    write : callable, default=None
+        ``write(path, figure)`` to save a figure (None: ``savefig``).
+
+    Returns
+    -------
+    names : list of str
+        The files written.
+    """
+    import matplotlib.pyplot as plt
+
+    from ..plotting import plot_place_graph
+
+    out = Path(out)
+    names = []
+    for protocol in results["protocols"]:
+        who = estimator or protocol["rows"][0]["estimator"]
+        rows = [r for r in protocol["rows"] if r["estimator"] == who]
+        if not rows:
+            continue
+        worst = min(rows, key=lambda r: r["accuracy"])
+        key = f"{protocol['name']}|{worst['fold']}|{who}|{worst['map']}"
+        pred = np.asarray(results["predictions"][key])
+        graph = maps[worst["map"]]
+        errors = (graph.labels != -1) & (pred != graph.labels)
+        fig, axes = plt.subplots(1, 2, figsize=(15, 6))
+        plot_place_graph(graph, axes[0], title=f"{worst['map']}: true places")
+        plot_place_graph(
+            graph,
+            axes[1],
+            labels=pred,
+            errors=errors,
+            title=f"{who}: {100 * worst['accuracy']:.1f}% "
+            f"(majority {100 * worst['majority']:.1f}%), errors circled",
+        )
+        path = out / f"worst-{protocol['name']}.png"
+        if write is None:
+            fig.savefig(path, dpi=90, bbox_inches="tight")
+        else:
+            write(path, fig)
+        plt.close(fig)
+        names.append(path.name)
+    return names
