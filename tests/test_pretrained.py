@@ -40,6 +40,10 @@ def test_pretrained_report_describes_the_training_data():
     assert report["n_nodes"] == sum(m["nodes"] for m in report["training_maps"])
     assert report["classes"] == {str(k): v for k, v in PAPER_CLASS_NAMES.items()}
     assert "fuse__estimator__lambda_graph" in report["parameters"]
+    # The recipe's protocol scores ship with it, each beside its majority rate.
+    for per_protocol in report["protocols"].values():
+        for scores in per_protocol.values():
+            assert 0 < scores["majority"] < 1 and 0 <= scores["mean"] <= 1
 
 
 def test_build_is_reproducible_bit_for_bit(tmp_path):

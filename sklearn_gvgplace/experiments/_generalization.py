@@ -779,7 +779,9 @@ def format_protocol_tables(results):
     return "\n".join(out)
 
 
-def save_worst_map_figures(results, maps, out, *, estimator=None, write=None):
+def save_worst_map_figures(
+    results, maps, out, *, estimator=None, write=None, show_grid=True
+):
     """One figure per protocol: an estimator's worst test map, errors circled.
 
     Parameters
@@ -794,6 +796,8 @@ def save_worst_map_figures(results, maps, out, *, estimator=None, write=None):
         Whose predictions; None: the first estimator of each protocol.
     write : callable, default=None
         ``write(path, figure)`` to save a figure (None: ``savefig``).
+    show_grid : bool, default=True
+        Draw the occupancy grid under the graph (False: the graph alone).
 
     Returns
     -------
@@ -817,12 +821,15 @@ def save_worst_map_figures(results, maps, out, *, estimator=None, write=None):
         graph = maps[worst["map"]]
         errors = (graph.labels != -1) & (pred != graph.labels)
         fig, axes = plt.subplots(1, 2, figsize=(15, 6))
-        plot_place_graph(graph, axes[0], title=f"{worst['map']}: true places")
+        plot_place_graph(
+            graph, axes[0], title=f"{worst['map']}: true places", show_grid=show_grid
+        )
         plot_place_graph(
             graph,
             axes[1],
             labels=pred,
             errors=errors,
+            show_grid=show_grid,
             title=f"{who}: {100 * worst['accuracy']:.1f}% "
             f"(majority {100 * worst['majority']:.1f}%), errors circled",
         )

@@ -21,6 +21,8 @@ __all__ = [
 #: File name of the shipped model inside the package.
 PRETRAINED_FILE = "gvgplace-default.safetensors"
 _REPORT_FILE = "gvgplace-default.report.json"
+# Written by benchmarks/pretrained_scores.py from the protocol runs.
+_SCORES_FILE = "gvgplace-default.scores.json"
 
 
 def _shipped(name):
@@ -291,9 +293,17 @@ def pretrained_report():
     report : dict
         The training report written by :func:`build_pretrained` (training
         maps with their label counts, parameters, fit time) and, when
-        measured, ``"protocols"``: its scores on the cross-building protocols.
+        measured, ``"protocols"``: the recipe's scores on the cross-building
+        protocols of :mod:`sklearn_gvgplace.experiments` (each protocol
+        rebuilds it without its test building), per run kind and protocol:
+        ``mean`` and ``worst`` map accuracy, ``balanced`` accuracy and the
+        mean ``majority``-class rate.
     """
-    return json.loads(_shipped(_REPORT_FILE).read_text())
+    report = json.loads(_shipped(_REPORT_FILE).read_text())
+    scores = _shipped(_SCORES_FILE)
+    if scores.is_file():
+        report["protocols"] = json.loads(scores.read_text())
+    return report
 
 
 def adapt_to_map(
