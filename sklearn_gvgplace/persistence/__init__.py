@@ -58,7 +58,7 @@ object whose key ``"$"`` names its type:
 =====================  ======================================================
 ``float``              ``v``: ``"nan"``, ``"inf"`` or ``"-inf"``
 ``tuple``              ``items``: list of values
-``set``, ``frozenset`` ``items``: list of values
+``set``/``frozenset``  ``items``: list of values
 ``dict``               ``items``: list of ``[key, value]`` pairs (any
                        hashable key, not only strings)
 ``npscalar``           ``dtype`` (numpy ``dtype.str``, e.g. ``"<f4"``) and
