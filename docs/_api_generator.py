@@ -184,7 +184,8 @@ SECTIONS = [
         "cross-building protocols",
         "The leave-many-out runs, tables and figures behind ``gvgplace demo`` "
         "and ``gvgplace experiment``, and the cross-building protocols behind "
-        "``gvgplace benchmark`` (see :doc:`cli`; the figures are in ``docs/results.md``).",
+        "``gvgplace benchmark`` (see :doc:`cli`; the figures are in "
+        "``docs/results.md``).",
         [
             (
                 "Experiment",
