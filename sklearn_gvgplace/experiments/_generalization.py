@@ -616,7 +616,9 @@ def protocol_estimators(names=None, *, random_state=0, params=None):
     names : sequence of str, default=None
         Among ``"default"`` (:func:`~sklearn_gvgplace.make_gvg_pipeline`),
         ``"paper"`` (:func:`~sklearn_gvgplace.make_paper_pipeline`),
-        ``"SPCoGVG"``, ``"SVM"``, ``"AdaBoost"``. None: all but AdaBoost.
+        ``"SPCoGVG"``, ``"SVM"``, ``"AdaBoost"``. None: ``"default"``,
+        ``"SPCoGVG"`` and ``"SVM"`` (``"paper"`` has the default's settings
+        today: name it to compare once they differ).
     random_state : int, default=0
     params : dict, default=None
         ``set_params`` arguments applied to every estimator that has them
@@ -640,7 +642,7 @@ def protocol_estimators(names=None, *, random_state=0, params=None):
         "SVM": make_svm_pipeline,
         "AdaBoost": make_adaboost_pipeline,
     }
-    names = ["default", "paper", "SPCoGVG", "SVM"] if names is None else list(names)
+    names = ["default", "SPCoGVG", "SVM"] if names is None else list(names)
     unknown = [n for n in names if n not in factories]
     if unknown:
         raise ValueError(
