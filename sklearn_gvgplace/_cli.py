@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .utils._files import atomic_write_bytes as _atomic_write_bytes
+
 __all__ = ["main"]
 
 QUICK_CLASSIFIER = dict(pretrain_epochs=3, finetune_epochs=10)
@@ -29,12 +31,6 @@ def _classifier_params(args):
 
 
 # ---------------------------------------------------------------- output files
-def _atomic_write_bytes(path, data):
-    from .utils._files import atomic_write_bytes
-
-    return atomic_write_bytes(path, data)
-
-
 def _write_text(path, text):
     return _atomic_write_bytes(path, text.encode("utf-8"))
 

@@ -87,6 +87,26 @@ def corridor_style(plan, rng, scale):
         _end_block(plan, plan.rect(L - eR, 0, L, H), "W", rng)
 
 
+def _ring_with_outer_rooms(plan, rng, W, H, dO, cw):
+    """A corridor ring ``dO`` in from a W x H footprint, offices outside it.
+
+    The outer rooms are strips along the bottom and top across the full
+    width and along the sides between them. Returns the ring's outer edges
+    ``(a0, a1, b0, b1)``.
+    """
+    a0, a1, b0, b1 = dO, W - dO, dO, H - dO
+    plan.add("corridor", plan.rect(a0, b0, a1, b0 + cw))
+    plan.add("corridor", plan.rect(a0, b1 - cw, a1, b1))
+    plan.add("corridor", plan.rect(a0, b0, a0 + cw, b1))
+    plan.add("corridor", plan.rect(a1 - cw, b0, a1, b1))
+    corner = dict(min_first=dO + 2.0, min_last=dO + 2.0)
+    fill_strip(plan, plan.rect(0, 0, W, dO), "N", MIX_OFFICES, rng, **corner)
+    fill_strip(plan, plan.rect(0, H - dO, W, H), "S", MIX_OFFICES, rng, **corner)
+    fill_strip(plan, plan.rect(0, dO, dO, H - dO), "E", MIX_OFFICES, rng)
+    fill_strip(plan, plan.rect(W - dO, dO, W, H - dO), "W", MIX_OFFICES, rng)
+    return a0, a1, b0, b1
+
+
 def loop_style(plan, rng, scale):
     """A corridor loop around a core of service and meeting rooms (Intel-lab like)."""
     s, d = _dims(scale)
@@ -100,19 +120,7 @@ def loop_style(plan, rng, scale):
         core_h = 5.0
     plan.footprint = [plan.rect(0, 0, L, H)]
     plan.size = (plan.snap(L), plan.snap(H))
-    a0, a1 = dO, L - dO  # outer edges of the ring
-    b0, b1 = dO, H - dO
-    plan.add("corridor", plan.rect(a0, b0, a1, b0 + cw))
-    plan.add("corridor", plan.rect(a0, b1 - cw, a1, b1))
-    plan.add("corridor", plan.rect(a0, b0, a0 + cw, b1))
-    plan.add("corridor", plan.rect(a1 - cw, b0, a1, b1))
-    # Outer rooms: bottom and top strips across the full length, side strips
-    # between them.
-    corner = dict(min_first=dO + 2.0, min_last=dO + 2.0)
-    fill_strip(plan, plan.rect(0, 0, L, dO), "N", MIX_OFFICES, rng, **corner)
-    fill_strip(plan, plan.rect(0, H - dO, L, H), "S", MIX_OFFICES, rng, **corner)
-    fill_strip(plan, plan.rect(0, dO, dO, H - dO), "E", MIX_OFFICES, rng)
-    fill_strip(plan, plan.rect(L - dO, dO, L, H - dO), "W", MIX_OFFICES, rng)
+    a0, a1, b0, b1 = _ring_with_outer_rooms(plan, rng, L, H, dO, cw)
     # The core, cut by a cross corridor when it is long.
     c0, c1 = a0 + cw, a1 - cw
     y0, y1 = b0 + cw, b1 - cw
@@ -260,16 +268,7 @@ def ring_style(plan, rng, scale):
         plan.rect(W - b, b, W, H - b),
     ]
     plan.size = (plan.snap(W), plan.snap(H))
-    a0, a1, b0, b1 = dO, W - dO, dO, H - dO  # outer edges of the ring
-    plan.add("corridor", plan.rect(a0, b0, a1, b0 + cw))
-    plan.add("corridor", plan.rect(a0, b1 - cw, a1, b1))
-    plan.add("corridor", plan.rect(a0, b0, a0 + cw, b1))
-    plan.add("corridor", plan.rect(a1 - cw, b0, a1, b1))
-    corner = dict(min_first=dO + 2.0, min_last=dO + 2.0)
-    fill_strip(plan, plan.rect(0, 0, W, dO), "N", MIX_OFFICES, rng, **corner)
-    fill_strip(plan, plan.rect(0, H - dO, W, H), "S", MIX_OFFICES, rng, **corner)
-    fill_strip(plan, plan.rect(0, dO, dO, H - dO), "E", MIX_OFFICES, rng)
-    fill_strip(plan, plan.rect(W - dO, dO, W, H - dO), "W", MIX_OFFICES, rng)
+    a0, a1, b0, b1 = _ring_with_outer_rooms(plan, rng, W, H, dO, cw)
     # The inner rooms, between the ring and the courtyard: one side holds the
     # services, one the meeting rooms and labs, the others offices.
     mixes = [MIX_SERVICE, MIX_LABS, MIX_OFFICES, MIX_OFFICES]

@@ -133,7 +133,7 @@ def to_label_space(graph, space):
     return graph._replace(labels=labels, class_names=dict(LABEL_SPACES["mozos"]))
 
 
-def load_real_maps(data_dir, *, random_state=0):
+def load_real_maps(data_dir, *, random_state=0, ipa_classes="mozos"):
     """The labelled real maps of ``shared/data`` as place graphs.
 
     Parameters
@@ -142,6 +142,9 @@ def load_real_maps(data_dir, *, random_state=0):
         The folder with ``cold/`` and ``ipa/`` (see the data README).
     random_state : int, default=0
         Seeds the simulated scans' headings.
+    ipa_classes : {"mozos", "paper"}, default="mozos"
+        ``classes`` of :func:`~sklearn_gvgplace.datasets.load_labelled_grid`
+        for the ipa maps: room / corridor / doorway, or the paper's classes.
 
     Returns
     -------
@@ -166,12 +169,16 @@ def load_real_maps(data_dir, *, random_state=0):
         if not (ipa / labels_png).is_file():
             continue
         maps[name] = load_labelled_grid(
-            ipa / labels_png, name=name, random_state=random_state
+            ipa / labels_png,
+            classes=ipa_classes,
+            name=name,
+            random_state=random_state,
         )
         if (ipa / furnished_png).is_file():
             maps[f"{name}-furnished"] = load_labelled_grid(
                 ipa / labels_png,
                 occupancy_png=ipa / furnished_png,
+                classes=ipa_classes,
                 name=f"{name}-furnished",
                 random_state=random_state,
             )
@@ -224,22 +231,13 @@ def make_protocols(names, *, protocols=None):
     cold = fr + sa
     buildings = [n for n in IPA_FILES if n in names]
     out = []
-    if "cold-fr-sa" in wanted and fr and sa:
-        out.append(
-            Protocol(
-                "cold-fr-sa",
-                "COLD: trained on Freiburg, tested on Saarbruecken",
-                [Fold(fr, sa, "paper")],
-            )
-        )
-    if "cold-sa-fr" in wanted and fr and sa:
-        out.append(
-            Protocol(
-                "cold-sa-fr",
-                "COLD: trained on Saarbruecken, tested on Freiburg",
-                [Fold(sa, fr, "paper")],
-            )
-        )
+    crossings = (
+        ("cold-fr-sa", "COLD: trained on Freiburg, tested on Saarbruecken", fr, sa),
+        ("cold-sa-fr", "COLD: trained on Saarbruecken, tested on Freiburg", sa, fr),
+    )
+    for name, description, train, test in crossings:
+        if name in wanted and fr and sa:
+            out.append(Protocol(name, description, [Fold(train, test, "paper")]))
     if "cold-loso" in wanted and len(cold) > 1:
         out.append(
             Protocol(
@@ -373,20 +371,23 @@ def _predictions(model, X):
     :class:`~sklearn_gvgplace.ConfidenceTreeFuser` also gives each layer's own
     labels, spread down to the layer-1 nodes (the paper's per-layer tables).
     """
-    if hasattr(model, "predict_proba"):
-        proba = np.asarray(model.predict_proba(X))
-        pred = np.asarray(model.classes_)[proba.argmax(axis=1)]
-        out = {"": (pred, proba.max(axis=1))}
-    else:
-        out = {"": (np.asarray(model.predict(X)), None)}
     last = model[-1] if hasattr(model, "steps") else None
     if hasattr(last, "predict_layer") and len(getattr(last, "estimators_", ())) > 1:
+        # The layers are built once and serve the fused and per-layer labels.
         layered = model[:-1].transform(X)
+        proba = np.asarray(last.predict_proba(layered))
+        out = {"": (last.classes_[proba.argmax(axis=1)], proba.max(axis=1))}
         for level in range(len(last.estimators_)):
             out[f" L{level + 1}"] = (
                 np.asarray(last.predict_layer(layered, level)),
                 None,
             )
+    elif hasattr(model, "predict_proba"):
+        proba = np.asarray(model.predict_proba(X))
+        pred = np.asarray(model.classes_)[proba.argmax(axis=1)]
+        out = {"": (pred, proba.max(axis=1))}
+    else:
+        out = {"": (np.asarray(model.predict(X)), None)}
     return out
 
 
@@ -764,17 +765,13 @@ def format_protocol_tables(results):
         for e in ests:
             cells = []
             for c in classes:
-                hit = sum(
-                    r["recall"][c]
-                    * np.sum(np.asarray(r["confusion"])[r["classes"].index(c)])
-                    for r in rows
-                    if r["estimator"] == e and c in r["recall"]
-                )
-                total = sum(
-                    np.sum(np.asarray(r["confusion"])[r["classes"].index(c)])
-                    for r in rows
-                    if r["estimator"] == e and c in r["recall"]
-                )
+                # Pooled recall: hits and true rows of class c over the maps.
+                hit = total = 0
+                for r in rows:
+                    if r["estimator"] == e and c in r["recall"]:
+                        k = r["classes"].index(c)
+                        hit += r["confusion"][k][k]
+                        total += sum(r["confusion"][k])
                 cells.append(_pct(hit / total if total else np.nan))
             lines.append(f"| {e} | " + " | ".join(cells) + " |")
         out.append("\n".join(lines) + "\n")

@@ -49,9 +49,8 @@ def pretrained_training_maps(data_dir, *, exclude=(), random_state=0):
     -------
     maps : list of PlaceGraph
     """
-    from ..datasets import load_cold_sequences, load_labelled_grid
+    from ..experiments import load_real_maps
 
-    data_dir = Path(data_dir)
     exclude = tuple(exclude)
 
     def excluded(name):
@@ -60,35 +59,8 @@ def pretrained_training_maps(data_dir, *, exclude=(), random_state=0):
             for e in exclude
         )
 
-    maps = []
-    if (data_dir / "cold").is_dir():
-        maps += [
-            g
-            for g in load_cold_sequences(data_dir / "cold", random_state=random_state)
-            if not excluded(g.name)
-        ]
-    from ..experiments._generalization import IPA_FILES
-
-    ipa = data_dir / "ipa"
-    for name, (labels_png, furnished_png) in IPA_FILES.items():
-        if excluded(name) or not (ipa / labels_png).is_file():
-            continue
-        maps.append(
-            load_labelled_grid(
-                ipa / labels_png, classes="paper", name=name, random_state=random_state
-            )
-        )
-        if (ipa / furnished_png).is_file():
-            maps.append(
-                load_labelled_grid(
-                    ipa / labels_png,
-                    occupancy_png=ipa / furnished_png,
-                    classes="paper",
-                    name=f"{name}-furnished",
-                    random_state=random_state,
-                )
-            )
-    return maps
+    maps = load_real_maps(data_dir, random_state=random_state, ipa_classes="paper")
+    return [g for name, g in maps.items() if not excluded(name)]
 
 
 def build_pretrained(
