@@ -40,7 +40,7 @@ from sklearn.utils import check_random_state
 from torch import nn
 
 from sklearn_gvgplace.neural_network import GraphRegularizedSAEClassifier
-from sklearn_gvgplace.neural_network._graph_loss import _check_graph, _GraphEdges
+from sklearn_gvgplace.neural_network._graph_loss import _GraphEdges
 from sklearn_gvgplace.neural_network._modules import (
     LBFGS_HISTORY_SIZE,
     LBFGS_ITER_PER_EPOCH,
@@ -50,7 +50,8 @@ from sklearn_gvgplace.neural_network._modules import (
     SAENet,
     glorot_init_,
 )
-from sklearn_gvgplace.neural_network._sae import _check_ranges, _fixed_layer
+from sklearn_gvgplace.neural_network._sae import _fixed_layer
+from sklearn_gvgplace.utils import check_graph, check_ranges
 
 MAX_RANGE = 30.0
 
@@ -140,10 +141,10 @@ def plain_torch_fit(X, y, S, params):
     classes, targets = np.unique(y[labelled], return_inverse=True)
     target = torch.full((len(y),), -1, dtype=torch.int64)
     target[torch.as_tensor(labelled)] = torch.as_tensor(targets)
-    F = _fixed_layer(_check_ranges(X, MAX_RANGE), MAX_RANGE)
+    F = _fixed_layer(check_ranges(X, max_range=MAX_RANGE), MAX_RANGE)
     l2 = params["weight_decay"]
     lam = params["lambda_graph"]
-    edges = _GraphEdges(_check_graph(S, len(y))) if lam > 0 else None
+    edges = _GraphEdges(check_graph(S, len(y))) if lam > 0 else None
 
     module = SAEModule(F.shape[1], params["hidden_layer_sizes"], len(classes))
     for enc in module.encoders:
@@ -365,7 +366,7 @@ def main():
     )
 
     # 2. per-epoch cost of skorch's DataLoader at batch_size=-1.
-    F = _fixed_layer(_check_ranges(X, MAX_RANGE), MAX_RANGE)
+    F = _fixed_layer(check_ranges(X, max_range=MAX_RANGE), MAX_RANGE)
     target = torch.as_tensor(np.searchsorted([1, 2, 3], y_true), dtype=torch.int64)
     cost = epoch_cost(F, target)
     print("\n== one full-batch Adam epoch, best of 8 (forward + backward + step)")

@@ -5,6 +5,7 @@ from sklearn.pipeline import Pipeline
 from .fusion import ConfidenceTreeFuser
 from .multilayer import MultiLayerGVGTransformer
 from .neural_network import GraphRegularizedSAEClassifier
+from .utils._sensor import DEFAULT_MAX_RANGE
 
 __all__ = ["make_gvg_pipeline", "make_paper_pipeline"]
 
@@ -15,7 +16,7 @@ def make_gvg_pipeline(
     *,
     alpha=2 / 3,
     beta=1 / 3,
-    max_range=30.0,
+    max_range=DEFAULT_MAX_RANGE,
     random_state=None,
     n_jobs=None,
     **classifier_params,

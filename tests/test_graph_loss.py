@@ -11,8 +11,9 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from sklearn_gvgplace.neural_network import graph_regularization
-from sklearn_gvgplace.neural_network._graph_loss import _check_graph, _GraphEdges
+from sklearn_gvgplace.neural_network._graph_loss import _GraphEdges
 from sklearn_gvgplace.neural_network._modules import FineTuneLoss
+from sklearn_gvgplace.utils import check_graph
 
 
 def direct_sum(h, S, lam):
@@ -91,7 +92,7 @@ def test_gradient_is_symmetrised_laplacian(problem):
 def test_gradcheck_and_batch_gradcheck():
     rng = np.random.RandomState(0)
     S = sp.random_array((7, 7), density=0.5, random_state=rng, format="csr")
-    edges = _GraphEdges(_check_graph(S, 7), dtype=torch.float64)
+    edges = _GraphEdges(check_graph(S, 7), dtype=torch.float64)
     h = torch.tensor(rng.normal(size=(7, 3)), requires_grad=True)
     assert torch.autograd.gradcheck(edges.weighted_sum, (h,))
     index = torch.tensor([5, 0, 2, 3])
@@ -102,7 +103,7 @@ def test_gradcheck_and_batch_gradcheck():
 def test_backward_is_deterministic_with_threads():
     rng = np.random.RandomState(0)
     S = sp.random_array((2000, 2000), density=0.003, random_state=rng, format="csr")
-    edges = _GraphEdges(_check_graph(S, 2000))
+    edges = _GraphEdges(check_graph(S, 2000))
     h0 = torch.rand(2000, 24, generator=torch.Generator().manual_seed(0))
     grads = []
     for _ in range(5):
@@ -159,7 +160,7 @@ def test_bad_lambda_and_h():
 
 def test_check_graph_drops_diagonal_and_zeros():
     S = sp.coo_array(([1.0, 0.0, 2.0], ([0, 1, 2], [0, 2, 1])), shape=(3, 3))
-    coo = _check_graph(S, 3)
+    coo = check_graph(S, 3)
     assert coo.nnz == 1
     assert (int(coo.row[0]), int(coo.col[0]), float(coo.data[0])) == (2, 1, 2.0)
 
@@ -168,7 +169,7 @@ def test_batch_sum_is_induced_subgraph():
     rng = np.random.RandomState(0)
     S = sp.random_array((8, 8), density=0.4, random_state=rng, format="csr")
     h = torch.tensor(rng.normal(size=(8, 3)))
-    edges = _GraphEdges(_check_graph(S, 8), dtype=torch.float64)
+    edges = _GraphEdges(check_graph(S, 8), dtype=torch.float64)
     index = torch.tensor([6, 1, 3, 4])
     got = edges.weighted_sum(h[index], index).item()
     sub = S.toarray()[np.ix_(index.numpy(), index.numpy())]
@@ -184,7 +185,7 @@ def test_minibatch_graph_term_is_unbiased():
     S = sp.random_array((n, n), density=0.5, random_state=rng, format="csr")
     h = torch.tensor(rng.normal(size=(n, 2)))
     loss = FineTuneLoss(lambda_graph=lam)
-    loss.set_graph(_GraphEdges(_check_graph(S, n), dtype=torch.float64))
+    loss.set_graph(_GraphEdges(check_graph(S, n), dtype=torch.float64))
     logits = torch.zeros(n, 2, dtype=torch.float64)
     no_label = torch.full((n,), -1)
     values = []

@@ -16,7 +16,8 @@ from sklearn.base import clone
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from sklearn_gvgplace.neural_network import GraphRegularizedSAEClassifier
-from sklearn_gvgplace.neural_network._sae import _fixed_layer, _unlabelled_mask
+from sklearn_gvgplace.neural_network._sae import _fixed_layer
+from sklearn_gvgplace.utils import unlabeled_mask
 
 # Small and single-threaded: fast, and torch's OpenMP threads only slow tiny
 # problems down on a shared 2-core machine.
@@ -186,7 +187,7 @@ def test_predictions_lie_in_classes(labels, as_str):
     clf = GraphRegularizedSAEClassifier(
         **{**FAST, "pretrain_epochs": 1, "finetune_epochs": 1}
     ).fit(X, y)
-    expected = np.unique(y[_unlabelled_mask(y) == 0])
+    expected = np.unique(y[unlabeled_mask(y) == 0])
     np.testing.assert_array_equal(clf.classes_, expected)
     assert "-1" not in clf.classes_.astype(str)
     assert set(clf.predict(X)) <= set(clf.classes_)
@@ -209,16 +210,12 @@ def test_string_labels(y):
     assert clf.transduction_[2] in ("corridor", "room")
 
 
-def test_unlabelled_mask():
-    np.testing.assert_array_equal(_unlabelled_mask(np.array([-1, 0, 2])), [1, 0, 0])
+def testunlabeled_mask():
+    np.testing.assert_array_equal(unlabeled_mask(np.array([-1, 0, 2])), [1, 0, 0])
+    np.testing.assert_array_equal(unlabeled_mask(np.array([-1.0, 1.0])), [True, False])
+    np.testing.assert_array_equal(unlabeled_mask(np.array(["a", "-1"])), [False, True])
     np.testing.assert_array_equal(
-        _unlabelled_mask(np.array([-1.0, 1.0])), [True, False]
-    )
-    np.testing.assert_array_equal(
-        _unlabelled_mask(np.array(["a", "-1"])), [False, True]
-    )
-    np.testing.assert_array_equal(
-        _unlabelled_mask(np.array(["a", -1, "-1", None], dtype=object)),
+        unlabeled_mask(np.array(["a", -1, "-1", None], dtype=object)),
         [False, True, True, False],
     )
 

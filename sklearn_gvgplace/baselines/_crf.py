@@ -16,7 +16,7 @@ from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ._labelled import _labelled_mask
+from ..utils import labeled_mask as _labelled_mask
 
 __all__ = ["GraphCRFClassifier"]
 
@@ -809,6 +809,12 @@ class GraphCRFClassifier(ClassifierMixin, BaseEstimator):
     >>> crf.predict_proba(X, graph=path).shape
     (60, 2)
     """
+
+    # The graph is what the CRF is for: meta-estimators (the fuser, a Pipeline
+    # under metadata routing) hand it over unless told otherwise.
+    __metadata_request__fit = {"graph": True}
+    __metadata_request__predict = {"graph": True}
+    __metadata_request__predict_proba = {"graph": True}
 
     _parameter_constraints: dict = {
         "estimator": [HasMethods(["fit", "predict_proba"])],

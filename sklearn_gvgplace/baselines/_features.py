@@ -7,6 +7,9 @@ from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import _check_feature_names_in, validate_data
 
+from ..utils import check_ranges
+from ..utils._sensor import DEFAULT_MAX_RANGE
+
 __all__ = ["LaserScanFeatures"]
 
 _TWO_PI = 2.0 * np.pi
@@ -238,7 +241,7 @@ class LaserScanFeatures(TransformerMixin, BaseEstimator):
     def __init__(
         self,
         *,
-        max_range=30.0,
+        max_range=DEFAULT_MAX_RANGE,
         fov=None,
         cap_range=5.0,
         gap_thresholds=(0.5, 1.0, 2.0),
@@ -354,19 +357,7 @@ class LaserScanFeatures(TransformerMixin, BaseEstimator):
                 f"LaserScanFeatures needs at least 2 beams per scan; got "
                 f"{X.shape[1]} feature(s) (shape={X.shape})."
             )
-        if np.isnan(X).any():
-            row, col = np.argwhere(np.isnan(X))[0]
-            raise ValueError(
-                f"Input X contains NaN (scan {row}, beam {col}); "
-                "LaserScanFeatures accepts finite ranges and inf (no return)."
-            )
-        if (X < 0).any():
-            row, col = np.argwhere(X < 0)[0]
-            raise ValueError(
-                "Negative values in data passed to LaserScanFeatures: "
-                f"scan {row}, beam {col} has range {X[row, col]!r}; "
-                "ranges must be >= 0."
-            )
+        check_ranges(X, name="LaserScanFeatures", row_name="scan")
         return X
 
     def _geometry(self, n_beams):

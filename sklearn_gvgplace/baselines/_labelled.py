@@ -8,12 +8,9 @@ from sklearn.utils.metaestimators import available_if
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from ..utils import labeled_mask
+
 __all__ = ["LabelledOnlyClassifier"]
-
-
-def _labelled_mask(y):
-    """Rows whose label is not the unlabelled marker -1."""
-    return np.asarray(np.asarray(y) != -1, dtype=bool)
 
 
 def _estimator_has(attr):
@@ -101,7 +98,7 @@ class LabelledOnlyClassifier(ClassifierMixin, BaseEstimator):
             dtype=None,
             ensure_all_finite=False,
         )
-        mask = _labelled_mask(y)
+        mask = labeled_mask(y)
         if not mask.any():
             raise ValueError("y has no labelled rows: every label is -1 (unlabelled).")
         rows = np.flatnonzero(mask)

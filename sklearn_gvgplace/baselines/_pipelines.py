@@ -8,6 +8,7 @@ from sklearn.svm import SVC
 
 from ..fusion import ConfidenceTreeFuser
 from ..multilayer import MultiLayerGVGTransformer
+from ..utils._sensor import DEFAULT_MAX_RANGE
 from ._crf import GraphCRFClassifier
 from ._features import LaserScanFeatures
 from ._labelled import LabelledOnlyClassifier
@@ -52,7 +53,7 @@ def make_spcogvg_pipeline(
     pairwise_weight="auto",
     C=1.0,
     gamma="scale",
-    max_range=30.0,
+    max_range=DEFAULT_MAX_RANGE,
     alpha=2 / 3,
     beta=1 / 3,
     random_state=None,
@@ -130,7 +131,7 @@ def make_svm_pipeline(
     *,
     C=1.0,
     gamma="scale",
-    max_range=30.0,
+    max_range=DEFAULT_MAX_RANGE,
     alpha=2 / 3,
     beta=1 / 3,
     random_state=None,
@@ -187,7 +188,7 @@ def make_adaboost_pipeline(
     *,
     n_estimators=200,
     learning_rate=1.0,
-    max_range=30.0,
+    max_range=DEFAULT_MAX_RANGE,
     alpha=2 / 3,
     beta=1 / 3,
     random_state=None,

@@ -1,6 +1,5 @@
 """ConfidenceTreeFuser: one classifier per layer, fused on confidence trees."""
 
-import inspect
 import warnings
 from numbers import Integral
 
@@ -30,23 +29,11 @@ from sklearn.utils.validation import (
 
 from ..metrics import labelled_accuracy_score
 from ..multilayer import Layer, LayeredGraph
+from ..utils import UNLABELED, labeled_mask, unlabeled_mask
+from ..utils._routing import call_with_graph, requests_graph
 from ._confidence_tree import fuse_confidence_trees
 
 __all__ = ["ConfidenceTreeFuser"]
-
-UNLABELLED = -1
-
-
-def _accepts_graph(method):
-    """Whether ``method`` takes a ``graph`` argument by name (not via ``**kw``)."""
-    try:
-        params = inspect.signature(method).parameters
-    except (TypeError, ValueError):  # pragma: no cover - builtins
-        return False
-    return "graph" in params and params["graph"].kind in (
-        inspect.Parameter.POSITIONAL_OR_KEYWORD,
-        inspect.Parameter.KEYWORD_ONLY,
-    )
 
 
 class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
@@ -54,12 +41,16 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
 
     The decision of Liao et al. 2016 (Section III-B). ``fit`` trains one clone
     of ``estimator`` per layer of a :class:`~sklearn_gvgplace.multilayer.LayeredGraph`
-    on that layer's features and labels, passing the layer's adjacency as
-    ``graph=`` when the estimator's ``fit`` takes a ``graph`` argument.
+    on that layer's features and labels. The layer's adjacency reaches the
+    estimator as ``graph=`` through scikit-learn's metadata routing: when the
+    estimator, or a step of a pipeline given as ``estimator``, requests
+    ``graph`` for ``fit`` (the package's graph estimators do by default; see
+    ``set_fit_request``). A step that takes ``graph`` without requesting it
+    gets a :class:`~sklearn_gvgplace.utils.GraphNotRequestedWarning`.
     ``predict`` computes every node's confidence c = p * q (eq. 2) from its
-    layer's ``predict_proba`` (with ``graph=`` too when accepted) and the
-    completeness q, then runs Algorithm 2 bottom-up and returns the labels of the
-    layer-1 nodes.
+    layer's ``predict_proba`` (given ``graph=`` too when requested for
+    ``predict_proba``) and the completeness q, then runs Algorithm 2 bottom-up
+    and returns the labels of the layer-1 nodes.
 
     Given a plain 2-D array instead of a ``LayeredGraph``, the fuser sees one
     layer without a graph and reduces to the base estimator; so does a
@@ -182,7 +173,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 "None."
             )
         layered, y = self._layers(X, reset=True, y=y)
-        labelled = np.asarray(y != UNLABELLED, dtype=bool).reshape(y.shape)
+        labelled = labeled_mask(y)
         if not labelled.any():
             raise ValueError(
                 "y holds no labelled row (every value is -1): at least one map must "
@@ -191,34 +182,38 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         self.classes_ = np.unique(y[labelled])
         self.n_layers_ = layered.n_layers
         self.estimators_ = []
+        has_graph = any(layer.adjacency is not None for layer in layered.layers)
+        fit_graph = has_graph and requests_graph(
+            self.estimator, "fit", owner=type(self).__name__
+        )
         for level, layer in enumerate(layered.layers):
             est = clone(self.estimator)
             kwargs = {
                 key: self._layer_param(value, layer, len(layered))
                 for key, value in routed.items()
             }
-            if layer.adjacency is not None and _accepts_graph(est.fit):
+            if fit_graph and layer.adjacency is not None:
                 kwargs["graph"] = layer.adjacency
             y_layer = layered.layer_labels(y, level)
-            if not (y_layer != UNLABELLED).any():
+            if not labeled_mask(y_layer).any():
                 raise ValueError(
                     f"layer {level} has no labelled node: the labelled maps vanish "
                     "when coarsened; use fewer layers."
                 )
-            est.fit(layer.features, y_layer, **kwargs)
+            call_with_graph(est, "fit", layer.features, y_layer, **kwargs)
             learnt = getattr(est, "classes_", None)
             if (
                 learnt is not None
-                and np.isin(UNLABELLED, learnt)
-                and (y_layer == UNLABELLED).any()
+                and unlabeled_mask(np.asarray(learnt)).any()
+                and unlabeled_mask(y_layer).any()
             ):
                 warnings.warn(
                     f"The estimator of layer {level} learnt the unlabelled marker "
-                    f"{UNLABELLED} as a class (its classes_ are "
+                    f"{UNLABELED!r} as a class (its classes_ are "
                     f"{np.asarray(learnt).tolist()}): it is not semi-supervised. "
                     "Wrap it in sklearn_gvgplace.baselines.LabelledOnlyClassifier "
                     "to train it on the labelled rows only; its probabilities of "
-                    f"{UNLABELLED} are dropped here.",
+                    f"{UNLABELED!r} are dropped here.",
                     UserWarning,
                     stacklevel=2,
                 )
@@ -238,11 +233,17 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
     def _layer_outputs(self, layered):
         """Per layer: probabilities over ``classes_``, labels and confidences."""
         outputs = []
+        has_graph = any(layer.adjacency is not None for layer in layered.layers)
+        proba_graph = has_graph and requests_graph(
+            self.estimators_[0], "predict_proba", owner=type(self).__name__
+        )
         for est, layer in zip(self.estimators_, layered.layers):
             kwargs = {}
-            if layer.adjacency is not None and _accepts_graph(est.predict_proba):
+            if proba_graph and layer.adjacency is not None:
                 kwargs["graph"] = layer.adjacency
-            proba = np.asarray(est.predict_proba(layer.features, **kwargs))
+            proba = np.asarray(
+                call_with_graph(est, "predict_proba", layer.features, **kwargs)
+            )
             # Align the columns with the fuser's classes (a layer may lack one).
             full = np.zeros((proba.shape[0], self.classes_.size))
             cols = np.searchsorted(self.classes_, est.classes_)

@@ -3,9 +3,9 @@
 import numpy as np
 from sklearn.metrics import accuracy_score, confusion_matrix, make_scorer
 
-__all__ = ["labelled_accuracy", "labelled_accuracy_score", "labelled_confusion_matrix"]
+from ..utils import labeled_mask
 
-UNLABELLED = -1
+__all__ = ["labelled_accuracy", "labelled_accuracy_score", "labelled_confusion_matrix"]
 
 
 def _labelled(y_true, y_pred, sample_weight):
@@ -15,7 +15,7 @@ def _labelled(y_true, y_pred, sample_weight):
         raise ValueError(
             f"y_true has shape {y_true.shape} but y_pred has shape {y_pred.shape}."
         )
-    keep = y_true != UNLABELLED
+    keep = labeled_mask(y_true)
     if sample_weight is not None:
         sample_weight = np.asarray(sample_weight)[keep]
     return y_true[keep], y_pred[keep], sample_weight

@@ -4,17 +4,15 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse.csgraph import connected_components
 
+from ..utils import symmetric_csr
+
 __all__ = ["coarsen_graph", "neighbour_lists"]
 
 
 def neighbour_lists(n_nodes, edges):
     """CSR-style neighbour lists ``(indptr, indices)`` of an undirected graph."""
     edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    rows = np.concatenate([edges[:, 0], edges[:, 1]])
-    cols = np.concatenate([edges[:, 1], edges[:, 0]])
-    adj = sparse.csr_matrix(
-        (np.ones(rows.size, dtype=np.int8), (rows, cols)), shape=(n_nodes, n_nodes)
-    )
+    adj = symmetric_csr(n_nodes, edges[:, 0], edges[:, 1])
     adj.sort_indices()
     return adj.indptr.astype(np.int64), adj.indices.astype(np.int64)
 

@@ -11,6 +11,8 @@ from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
 from .._graph import NodeTable
+from ..utils import symmetric_csr
+from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MISS
 from ._hierarchy import coarsen_graph, neighbour_lists
 from ._virtual_scan import fuse_virtual_scans
 
@@ -195,10 +197,7 @@ def graph_weights(
     s = alpha / np.maximum(d, min_distance) + beta / np.maximum(
         dx, min_feature_distance
     )
-    return sparse.csr_matrix(
-        (np.concatenate([s, s]), (np.concatenate([i, j]), np.concatenate([j, i]))),
-        shape=(n_nodes, n_nodes),
-    )
+    return symmetric_csr(n_nodes, i, j, s)
 
 
 def _interpolate_circular(virtual, max_range):
@@ -300,13 +299,13 @@ class MultiLayerGVGTransformer(
         n_layers=3,
         n_virtual_beams=360,
         grid_resolution=0.05,
-        max_range=30.0,
+        max_range=DEFAULT_MAX_RANGE,
         alpha=2 / 3,
         beta=1 / 3,
         min_distance=0.05,
         min_feature_distance=1e-2,
-        p_hit=0.7,
-        p_miss=0.4,
+        p_hit=P_HIT,
+        p_miss=P_MISS,
         n_jobs=None,
     ):
         self.n_layers = n_layers

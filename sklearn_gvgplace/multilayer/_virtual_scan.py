@@ -12,6 +12,7 @@ import numpy as np
 from numba import njit
 
 from ..raycast._traversal import _insert_ray, _ray_first_hit
+from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MAX, P_MIN, P_MISS
 
 __all__ = ["fuse_virtual_scans"]
 
@@ -126,12 +127,12 @@ def fuse_virtual_scans(
     *,
     free_on_no_return,
     resolution=0.05,
-    max_range=30.0,
+    max_range=DEFAULT_MAX_RANGE,
     n_virtual_beams=360,
-    p_hit=0.7,
-    p_miss=0.4,
-    p_min=0.12,
-    p_max=0.97,
+    p_hit=P_HIT,
+    p_miss=P_MISS,
+    p_min=P_MIN,
+    p_max=P_MAX,
 ):
     """Virtual 360-degree scans of ``centres`` fused from their neighbourhoods.
 

@@ -17,70 +17,11 @@ import numbers
 import warnings
 
 import numpy as np
-import scipy.sparse as sp
 import torch
 
+from ..utils import check_graph
+
 __all__ = ["graph_regularization"]
-
-
-def _check_graph(graph, n_samples, *, name="graph"):
-    """Validate an adjacency matrix and return it as a canonical COO array.
-
-    Parameters
-    ----------
-    graph : {sparse matrix, sparse array, array-like} of shape (n, n)
-        Non-negative weights ``s_ij``.
-    n_samples : int
-        Number of rows of the data the graph must be aligned with.
-    name : str, default="graph"
-        Argument name used in error messages.
-
-    Returns
-    -------
-    coo : scipy.sparse.coo_array
-        Duplicates summed, explicit zeros and the diagonal (whose entries add
-        nothing to eq. 6) removed, float64 weights.
-    """
-    if sp.issparse(graph):
-        coo = sp.coo_array(graph, dtype=np.float64)
-    else:
-        try:
-            dense = np.asarray(graph, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(
-                f"{name} must be a scipy sparse matrix or a 2-d array of "
-                f"non-negative weights; got {type(graph).__name__}."
-            ) from exc
-        if dense.ndim != 2:
-            raise ValueError(
-                f"{name} must be 2-dimensional of shape (n_samples, n_samples); "
-                f"got an array of shape {dense.shape}."
-            )
-        coo = sp.coo_array(dense)
-    if coo.shape != (n_samples, n_samples):
-        raise ValueError(
-            f"{name} has shape {coo.shape} but X has {n_samples} rows: {name} must "
-            f"be of shape ({n_samples}, {n_samples}), aligned with the rows of X."
-        )
-    coo.sum_duplicates()
-    data = coo.data
-    bad = ~np.isfinite(data)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise ValueError(
-            f"{name} contains a non-finite weight {data[k]} at entry "
-            f"({int(coo.row[k])}, {int(coo.col[k])}); weights must be finite."
-        )
-    neg = data < 0
-    if neg.any():
-        k = int(np.flatnonzero(neg)[0])
-        raise ValueError(
-            f"{name} contains a negative weight {data[k]:g} at entry "
-            f"({int(coo.row[k])}, {int(coo.col[k])}); the weights s_ij of the graph "
-            "term must be non-negative."
-        )
-    keep = (data != 0) & (coo.row != coo.col)
-    return sp.coo_array((data[keep], (coo.row[keep], coo.col[keep])), shape=coo.shape)
 
 
 def _symmetrised_csr(rows, cols, weights, n):
@@ -131,7 +72,7 @@ class _GraphEdges:
     Parameters
     ----------
     coo : scipy.sparse.coo_array
-        Output of :func:`_check_graph`.
+        Output of :func:`~sklearn_gvgplace.utils.check_graph`.
     dtype : torch.dtype
         Dtype of the weights (that of the hidden features).
     device : str or torch.device
@@ -249,7 +190,7 @@ def graph_regularization(h, graph, lambda_graph=1.0):
             f"h must be 2-dimensional of shape (n_samples, n_features); got shape "
             f"{tuple(h_t.shape)}."
         )
-    coo = _check_graph(graph, h_t.shape[0])
+    coo = check_graph(graph, h_t.shape[0])
     edges = _GraphEdges(coo, dtype=h_t.dtype, device=h_t.device)
     value = lambda_graph / max(h_t.shape[0], 1) * edges.weighted_sum(h_t)
     return value if is_tensor else float(value)

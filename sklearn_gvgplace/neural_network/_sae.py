@@ -18,7 +18,9 @@ from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 from torch.utils.data import DataLoader
 
-from ._graph_loss import _check_graph, _GraphEdges
+from ..utils import check_graph, check_ranges, unlabeled_mask
+from ..utils._sensor import DEFAULT_MAX_RANGE
+from ._graph_loss import _GraphEdges
 from ._modules import (
     LBFGS_HISTORY_SIZE,
     LBFGS_ITER_PER_EPOCH,
@@ -49,30 +51,6 @@ def _torch_threads(n_threads):
         yield
     finally:
         torch.set_num_threads(previous)
-
-
-def _check_ranges(X, max_range, *, name="X"):
-    """Reject NaN and negative ranges; clip ``inf`` / ``> max_range`` to ``max_range``.
-
-    A range of ``inf`` or beyond ``max_range`` is a beam without a return (as
-    in a ROS LaserScan) and is read as ``max_range``.
-    """
-    nan = np.isnan(X)
-    if nan.any():
-        i, k = np.argwhere(nan)[0]
-        raise ValueError(
-            f"Input {name} contains NaN at row {i}, beam {k}. Ranges must be "
-            "numbers; use np.inf (or any value > max_range) for a beam without "
-            "a return."
-        )
-    negative = X < 0
-    if negative.any():
-        i, k = np.argwhere(negative)[0]
-        raise ValueError(
-            f"Negative values in data passed to {name}: row {i}, beam {k} is "
-            f"{X[i, k]:g}. Laser ranges must be >= 0 metres."
-        )
-    return np.minimum(X, max_range)
 
 
 def _fixed_layer(R, max_range, sort=True):
@@ -109,32 +87,6 @@ def _fixed_layer(R, max_range, sort=True):
     d += max_range
     d /= 2.0 * max_range
     return F
-
-
-def _unlabelled_mask(y):
-    """Rows whose label is the semi-supervised marker -1.
-
-    Numeric ``y``: ``y == -1``. Object ``y``: the integer ``-1`` (the
-    convention of :class:`sklearn.semi_supervised.SelfTrainingClassifier`) or
-    the string ``"-1"``. String ``y`` (dtype ``U`` / ``S``): the string
-    ``"-1"``, which is what numpy makes of a ``-1`` in a list of strings.
-    """
-    kind = y.dtype.kind
-    if kind in "biuf":
-        return y == -1
-    if kind == "U":
-        return y == "-1"
-    if kind == "S":
-        return y == b"-1"
-    return np.fromiter(
-        (
-            (isinstance(v, str) and v == "-1")
-            or (not isinstance(v, (str, bytes)) and bool(v == -1))
-            for v in y
-        ),
-        dtype=bool,
-        count=len(y),
-    )
 
 
 class GraphRegularizedSAEClassifier(
@@ -306,6 +258,10 @@ class GraphRegularizedSAEClassifier(
     (40, 4)
     """
 
+    # The graph is what this estimator is for: meta-estimators (the fuser, a
+    # Pipeline under metadata routing) hand it over unless told otherwise.
+    __metadata_request__fit = {"graph": True}
+
     _parameter_constraints: dict = {
         "hidden_layer_sizes": ["array-like"],
         "lambda_graph": [Interval(Real, 0, None, closed="left")],
@@ -329,7 +285,7 @@ class GraphRegularizedSAEClassifier(
         *,
         hidden_layer_sizes=(100, 24),
         lambda_graph=1.0,
-        max_range=30.0,
+        max_range=DEFAULT_MAX_RANGE,
         sort_beams=True,
         pretrain_epochs=10,
         finetune_epochs=20,
@@ -467,10 +423,10 @@ class GraphRegularizedSAEClassifier(
         except (RuntimeError, TypeError) as exc:
             raise ValueError(f"device={self.device!r} is not a torch device.") from exc
         X, y = validate_data(self, X, y, dtype=np.float64, ensure_all_finite=False)
-        R = _check_ranges(X, self.max_range)
+        R = check_ranges(X, max_range=self.max_range)
         n_samples = R.shape[0]
 
-        unlabelled = _unlabelled_mask(y)
+        unlabelled = unlabeled_mask(y)
         labelled = ~unlabelled
         if not labelled.any():
             raise ValueError(
@@ -484,7 +440,7 @@ class GraphRegularizedSAEClassifier(
 
         edges = None
         if graph is not None:
-            coo = _check_graph(graph, n_samples)
+            coo = check_graph(graph, n_samples)
             if self.lambda_graph > 0 and coo.nnz > 0:
                 edges = _GraphEdges(coo, dtype=torch.float32, device=device)
 
@@ -573,7 +529,7 @@ class GraphRegularizedSAEClassifier(
         X = validate_data(
             self, X, dtype=np.float64, ensure_all_finite=False, reset=False
         )
-        R = _check_ranges(X, self.max_range)
+        R = check_ranges(X, max_range=self.max_range)
         return _fixed_layer(R, self.max_range, self.sort_beams)
 
     def predict_proba(self, X):

@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from ..utils import induced_edges
+
 __all__ = [
     "plot_fused_scan",
     "plot_layers",
@@ -256,10 +258,7 @@ def plot_layers(layered, map_id=None, *, axes=None, grid=None, node_size=8):
     for level, (ax, layer) in enumerate(zip(axes, layered.layers)):
         mask = _layer_map_mask(layered, level, map_id)
         local = np.flatnonzero(mask)
-        renumber = np.full(layer.n_nodes, -1)
-        renumber[local] = np.arange(local.size)
-        edges = renumber[layer.edges]
-        edges = edges[(edges >= 0).all(axis=1)]
+        edges, _ = induced_edges(layer.edges, local, layer.n_nodes)
         positions = layer.positions[local]
         _draw_grid(ax, grid)
         _draw_edges(ax, positions, edges, colors="#777777", linewidths=0.6)

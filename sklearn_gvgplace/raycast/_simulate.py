@@ -3,11 +3,12 @@
 import numbers
 
 import numpy as np
-from scipy import sparse
 from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from .._graph import OccupancyGrid, PlaceGraph, default_beam_angles
+from ..utils import symmetric_csr
+from ..utils._sensor import DEFAULT_MAX_RANGE
 from ._traversal import cast_rays
 
 
@@ -20,10 +21,7 @@ def _neighbor_headings(positions, edges, rng):
     """
     n = positions.shape[0]
     i, j = edges[:, 0], edges[:, 1]
-    adj = sparse.csr_matrix(
-        (np.ones(2 * len(edges)), (np.concatenate([i, j]), np.concatenate([j, i]))),
-        shape=(n, n),
-    )
+    adj = symmetric_csr(n, i, j)
     adj.sort_indices()
     degree = np.diff(adj.indptr)
     # One uniform draw per node in a fixed order, whatever the degrees.
@@ -61,7 +59,7 @@ def simulate_scans(
     *,
     n_beams=180,
     fov=np.pi,
-    max_range=30.0,
+    max_range=DEFAULT_MAX_RANGE,
     noise_std=0.01,
     heading="neighbor",
     unknown="occupied",

@@ -24,17 +24,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..utils import check_ranges
+from ..utils._sensor import P_HIT, P_MAX, P_MIN, P_MISS
+
 # Two boundary crossings closer than this (in cells) are one corner crossing.
 # Accumulated rounding of the crossing parameters is ~1e-13 cells over a
 # 30 m beam, far below it; 1e-9 cells is ~5e-11 m at 0.05 m resolution.
 _TIE_EPS = 1e-9
-
-# Probabilities of the inverse sensor model (Thrun et al., Probabilistic
-# Robotics, ch. 9) and the clamping bounds of OctoMap (Hornung et al. 2013).
-P_HIT = 0.7
-P_MISS = 0.4
-P_MIN = 0.1192
-P_MAX = 0.971
 
 
 @njit(cache=True, nogil=True)
@@ -661,13 +657,7 @@ def integrate_scans(
             f"ranges must have shape (n, k) = {(pos.shape[0], ang.shape[1])} to match "
             f"positions and angles, got {rng.shape}."
         )
-    bad = np.isnan(rng) | (rng < 0)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise ValueError(
-            f"ranges must be non-negative and not NaN; ranges[{i}, {j}] is "
-            f"{rng[i, j]!r}."
-        )
+    check_ranges(rng, name="ranges")
     rng = np.ascontiguousarray(rng)
     params = {
         "l_occ": _DEFAULT_L_OCC if l_occ is None else l_occ,

@@ -5,16 +5,19 @@ unlabelled (:func:`unlabeled_mask`), what a valid adjacency is
 (:func:`check_graph`), how undirected edges become a matrix
 (:func:`symmetric_csr`) and a sub-graph keeps its edges
 (:func:`induced_edges`), what a valid laser range is (:func:`check_ranges`),
-and the sensor's constants.
+the sensor's constants, and the warning of an estimator that takes a graph
+without requesting it (:class:`GraphNotRequestedWarning`).
 """
 
 from ._graphs import check_graph, induced_edges, symmetric_csr
 from ._labels import UNLABELED, labeled_mask, unlabeled_mask
+from ._routing import GraphNotRequestedWarning
 from ._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MAX, P_MIN, P_MISS
 from ._validation import check_ranges
 
 __all__ = [
     "DEFAULT_MAX_RANGE",
+    "GraphNotRequestedWarning",
     "P_HIT",
     "P_MAX",
     "P_MIN",

@@ -5,7 +5,7 @@ import numpy as np
 __all__ = ["check_ranges"]
 
 
-def check_ranges(X, *, max_range=None, name="X"):
+def check_ranges(X, *, max_range=None, name="X", row_name="row"):
     """Reject NaN and negative ranges; read ``inf`` and beyond as ``max_range``.
 
     A range of ``inf`` or beyond ``max_range`` is a beam without a return (as
@@ -19,6 +19,8 @@ def check_ranges(X, *, max_range=None, name="X"):
         Clip to this range; None keeps the values as they are.
     name : str, default="X"
         Argument name for the error messages.
+    row_name : str, default="row"
+        What a row is, for the error messages (``"scan"``, ``"node"``).
 
     Returns
     -------
@@ -28,7 +30,7 @@ def check_ranges(X, *, max_range=None, name="X"):
     Raises
     ------
     ValueError
-        Naming the scan (row) and beam of the first NaN or negative range.
+        Naming the row and beam of the first NaN or negative range.
 
     Examples
     --------
@@ -42,7 +44,7 @@ def check_ranges(X, *, max_range=None, name="X"):
     if nan.any():
         i, k = np.argwhere(nan)[0]
         raise ValueError(
-            f"Input {name} contains NaN at row {i}, beam {k}. Ranges must be "
+            f"Input {name} contains NaN at {row_name} {i}, beam {k}. Ranges must be "
             "numbers; use np.inf (or any value > max_range) for a beam without "
             "a return."
         )
@@ -50,7 +52,7 @@ def check_ranges(X, *, max_range=None, name="X"):
     if negative.any():
         i, k = np.argwhere(negative)[0]
         raise ValueError(
-            f"Negative values in data passed to {name}: row {i}, beam {k} is "
-            f"{X[i, k]:g}. Laser ranges must be >= 0 metres."
+            f"Negative values in data passed to {name}: {row_name} {i}, beam {k} is "
+            f"{X[i, k]:g}. Laser ranges must be non-negative (metres)."
         )
     return X if max_range is None else np.minimum(X, max_range)
