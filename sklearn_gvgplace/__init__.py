@@ -10,17 +10,47 @@ graph regularized deep neural network model", as scikit-learn estimators:
 - :class:`ConfidenceTreeFuser` fuses the layers' predictions on confidence trees.
 """
 
-from ._graph import PAPER_CLASS_NAMES, NodeTable, OccupancyGrid, PlaceGraph
-from ._pipeline import make_gvg_pipeline, make_paper_pipeline
-from .baselines import GraphCRFClassifier, LaserScanFeatures
-from .fusion import ConfidenceTreeFuser, fuse_confidence_trees
-from .metrics import labelled_accuracy, labelled_accuracy_score
-from .model_selection import LeaveManyOut, transductive_cross_validate
-from .multilayer import LayeredGraph, MultiLayerGVGTransformer
-from .neural_network import GraphRegularizedSAEClassifier
-from .persistence import load_model, read_metadata, save_model
-
 __version__ = "0.1.0"
+
+# The public names load on first use (PEP 562): ``import sklearn_gvgplace``
+# costs nothing, and a script that only reads maps or builds GVGs never pays
+# for torch, which only the network and the model files need.
+_LAZY = {
+    "PAPER_CLASS_NAMES": "_graph",
+    "NodeTable": "_graph",
+    "OccupancyGrid": "_graph",
+    "PlaceGraph": "_graph",
+    "make_gvg_pipeline": "_pipeline",
+    "make_paper_pipeline": "_pipeline",
+    "GraphCRFClassifier": "baselines",
+    "LaserScanFeatures": "baselines",
+    "ConfidenceTreeFuser": "fusion",
+    "fuse_confidence_trees": "fusion",
+    "labelled_accuracy": "metrics",
+    "labelled_accuracy_score": "metrics",
+    "LeaveManyOut": "model_selection",
+    "transductive_cross_validate": "model_selection",
+    "LayeredGraph": "multilayer",
+    "MultiLayerGVGTransformer": "multilayer",
+    "GraphRegularizedSAEClassifier": "neural_network",
+    "load_model": "persistence",
+    "read_metadata": "persistence",
+    "save_model": "persistence",
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
 
 __all__ = [
     "PAPER_CLASS_NAMES",

@@ -4,7 +4,6 @@ from sklearn.pipeline import Pipeline
 
 from .fusion import ConfidenceTreeFuser
 from .multilayer import MultiLayerGVGTransformer
-from .neural_network import GraphRegularizedSAEClassifier
 from .utils._sensor import DEFAULT_MAX_RANGE
 
 __all__ = ["make_gvg_pipeline", "make_paper_pipeline"]
@@ -67,6 +66,8 @@ def make_gvg_pipeline(
     >>> pipe.get_params()["fuse__estimator__lambda_graph"]
     0.5
     """
+    from .neural_network import GraphRegularizedSAEClassifier  # imports torch
+
     return Pipeline(
         [
             (
@@ -125,6 +126,8 @@ def make_paper_pipeline(
     >>> make_paper_pipeline().get_params()["fuse__estimator__hidden_layer_sizes"]
     (100, 24)
     """
+    from .neural_network import GraphRegularizedSAEClassifier  # imports torch
+
     return Pipeline(
         [
             ("gvg", MultiLayerGVGTransformer(n_layers=n_layers, n_jobs=n_jobs)),
