@@ -32,8 +32,8 @@ from sklearn_gvgplace.datasets import (
     make_buildings,
     make_office_building,
 )
-from sklearn_gvgplace.datasets._floorplan import rasterise
-from sklearn_gvgplace.datasets._synthetic import _SEED_MAX, _generate
+from sklearn_gvgplace.datasets._synthetic._buildings import _SEED_MAX, _generate
+from sklearn_gvgplace.datasets._synthetic._floorplan import rasterise
 
 
 def reference_free(plan, margin):
@@ -178,7 +178,7 @@ def main(argv=None):
 
 def _realistic(args):
     """Time per building of ``make_buildings(variety="realistic")``."""
-    from sklearn_gvgplace.datasets._synthetic import _plan_buildings
+    from sklearn_gvgplace.datasets._synthetic._buildings import _plan_buildings
 
     n = args.n_realistic
     seeds = building_seeds(n, args.seed)

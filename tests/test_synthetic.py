@@ -15,7 +15,7 @@ from sklearn_gvgplace.datasets import (
     make_buildings,
     make_office_building,
 )
-from sklearn_gvgplace.datasets._floorplan import (
+from sklearn_gvgplace.datasets._synthetic._floorplan import (
     CORRIDOR,
     ROOM_TYPES,
     _contacts,
@@ -23,7 +23,7 @@ from sklearn_gvgplace.datasets._floorplan import (
     place_doors,
     set_walls,
 )
-from sklearn_gvgplace.datasets._layouts import make_plan
+from sklearn_gvgplace.datasets._synthetic._layouts import make_plan
 
 RES = 0.05
 CROSS = ndimage.generate_binary_structure(2, 1)

@@ -18,7 +18,8 @@ from sklearn_gvgplace.datasets import (
     make_buildings,
     make_office_building,
 )
-from sklearn_gvgplace.datasets._floorplan import (
+from sklearn_gvgplace.datasets._synthetic._buildings import _generate
+from sklearn_gvgplace.datasets._synthetic._floorplan import (
     CORRIDOR,
     GROUP,
     ROOM,
@@ -27,8 +28,7 @@ from sklearn_gvgplace.datasets._floorplan import (
     place_doors,
     set_walls,
 )
-from sklearn_gvgplace.datasets._layouts import make_plan
-from sklearn_gvgplace.datasets._synthetic import _generate
+from sklearn_gvgplace.datasets._synthetic._layouts import make_plan
 
 NEW_STYLES = ("ring", "open_plan", "double_loaded")
 CLASSES = {1, 2, 3}

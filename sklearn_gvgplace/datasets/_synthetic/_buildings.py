@@ -19,7 +19,7 @@ from scipy.spatial import cKDTree
 from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
-from .._graph import PAPER_CLASS_NAMES, OccupancyGrid, PlaceGraph
+from ..._graph import PAPER_CLASS_NAMES, OccupancyGrid, PlaceGraph
 from ._artefacts import ARTEFACT_KINDS, apply_artefacts, check_artefacts
 from ._floorplan import (
     CORRIDOR,
@@ -424,8 +424,8 @@ def make_office_building(
     >>> bool((s.label_raster[s.grid.occupied] == 0).all())
     True
     """
-    from ..gvg import extract_gvg
-    from ..raycast import simulate_scans
+    from ...gvg import extract_gvg
+    from ...raycast import simulate_scans
 
     check_artefacts(artefacts)
     rs = check_random_state(random_state)
