@@ -23,7 +23,7 @@ from sklearn_gvgplace.datasets import (
     read_cold_room_outlines,
     read_ros_map,
 )
-from sklearn_gvgplace.datasets._cold import label_by_rooms
+from sklearn_gvgplace.datasets._grid_geometry import label_by_rooms
 
 
 def _data_dir():

@@ -8,9 +8,11 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
-from .._graph import OccupancyGrid, PlaceGraph
+from .._graph import OccupancyGrid
+from ..utils._sensor import DEFAULT_MAX_RANGE
 from . import _io
-from ._cold import clear_specks_under
+from ._grid_geometry import clear_specks_under, component_areas
+from ._scans import scanned_place_graph
 
 __all__ = [
     "LABELLED_GRID_CODES",
@@ -98,7 +100,7 @@ def load_labelled_grid(
     heading="neighbor",
     n_beams=180,
     fov=np.pi,
-    max_range=30.0,
+    max_range=DEFAULT_MAX_RANGE,
     noise_std=0.0,
     gvg_params=None,
     random_state=None,
@@ -217,7 +219,6 @@ def load_labelled_grid(
     ValueError: load_labelled_grid: unknown label 'office' in codes; ...
     """
     from ..gvg import extract_gvg
-    from ..raycast import simulate_scans
 
     codes = _check_codes(LABELLED_GRID_CODES if codes is None else codes)
     if classes not in ("mozos", "paper"):
@@ -258,9 +259,8 @@ def load_labelled_grid(
     grid = OccupancyGrid.from_occupied(~free, grid_probe.resolution, grid_probe.origin)
 
     room = category == _MOZOS_CODE["room"]
-    regions, n_regions = ndimage.label(room)
-    area = np.bincount(regions.ravel(), minlength=n_regions + 1).astype(float)
-    area *= grid.resolution**2
+    # Doors have their own code, so 4-connected room cells are one room.
+    regions, area = component_areas(room, grid.resolution, connectivity=4)
     area[0] = 0.0
     cell_area = area[regions]
 
@@ -305,19 +305,15 @@ def load_labelled_grid(
         )
     node_attrs = dict(gvg.node_attrs)
     node_attrs.update(category=cat_names.astype(str), room_area=node_area)
-    place_graph = PlaceGraph(
+    return scanned_place_graph(
         gvg.positions,
         gvg.edges,
         labels=labels,
         class_names=class_names,
-        max_range=max_range,
         grid=grid,
         label_raster=raster,
         name=name,
         node_attrs=node_attrs,
-    )
-    return simulate_scans(
-        place_graph,
         n_beams=n_beams,
         fov=fov,
         max_range=max_range,

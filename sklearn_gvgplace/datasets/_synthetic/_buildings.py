@@ -19,7 +19,10 @@ from scipy.spatial import cKDTree
 from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
-from ..._graph import PAPER_CLASS_NAMES, OccupancyGrid, PlaceGraph
+from ..._graph import PAPER_CLASS_NAMES, OccupancyGrid
+from ...utils._sensor import DEFAULT_MAX_RANGE
+from .._grid_geometry import small_obstacles
+from .._scans import scanned_place_graph
 from ._artefacts import ARTEFACT_KINDS, apply_artefacts, check_artefacts
 from ._floorplan import (
     CORRIDOR,
@@ -193,17 +196,6 @@ def _generate(
     return plan, grid, labels, rooms, raster
 
 
-def _small_obstacles(grid, min_area):
-    """Occupied 8-connected components smaller than ``min_area`` square metres."""
-    from scipy import ndimage
-
-    comp, n = ndimage.label(grid.data == 100, structure=np.ones((3, 3), dtype=bool))
-    area = np.bincount(comp.ravel(), minlength=n + 1) * grid.resolution**2
-    small = area < min_area
-    small[0] = False
-    return small[comp]
-
-
 def _clear_specks_at_nodes(grid, labels, raster, positions, radius=0.3):
     """Remove the noise specks within ``radius`` metres of a GVG node.
 
@@ -251,7 +243,7 @@ def make_office_building(
     scale=1.0,
     resolution=0.05,
     n_beams=180,
-    max_range=30.0,
+    max_range=DEFAULT_MAX_RANGE,
     noise_std=0.01,
     clutter=1.0,
     wall_noise=1.0,
@@ -425,7 +417,6 @@ def make_office_building(
     True
     """
     from ...gvg import extract_gvg
-    from ...raycast import simulate_scans
 
     check_artefacts(artefacts)
     rs = check_random_state(random_state)
@@ -451,7 +442,7 @@ def make_office_building(
     if coarse or check_artefacts(artefacts) != check_artefacts(None):
         # Every obstacle the GVG extraction drops (glass frames, wall
         # fragments, table legs at coarse cells) is cleared near the nodes.
-        raster.specks = raster.specks | _small_obstacles(
+        raster.specks = raster.specks | small_obstacles(
             grid, params.get("min_speck_area", 0.01)
         )
     for key in ("labels", "name", "class_names", "resolution", "origin"):
@@ -476,7 +467,7 @@ def make_office_building(
     node_attrs = dict(graph.node_attrs)
     node_attrs["category"] = category.astype(str)
     node_attrs["room"] = room
-    graph = PlaceGraph(
+    return scanned_place_graph(
         graph.positions,
         graph.edges,
         labels=graph.labels,
@@ -485,10 +476,6 @@ def make_office_building(
         label_raster=labels,
         name=name,
         node_attrs=node_attrs,
-        max_range=max_range,
-    )
-    return simulate_scans(
-        graph,
         n_beams=n_beams,
         max_range=max_range,
         noise_std=noise_std,
