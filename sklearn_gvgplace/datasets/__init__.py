@@ -11,7 +11,7 @@ from ._cold import (
 )
 from ._labelled_grid import LABELLED_GRID_CODES, MOZOS_CLASS_NAMES, load_labelled_grid
 from ._ros import RosMap, read_ros_map, write_ros_map
-from ._synthetic import (
+from ._synthetic._buildings import (
     ALL_BUILDING_STYLES,
     ARTEFACT_KINDS,
     BUILDING_STYLES,

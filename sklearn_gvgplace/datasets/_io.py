@@ -57,11 +57,15 @@ def fail(path, message, line=None, field=None):
     return FileFormatError(f"{where(path, line, field)}: {message}")
 
 
-def as_path(path, what):
-    """``path`` as a :class:`~pathlib.Path` to an existing regular file."""
+def _to_path(path, what):
     if not isinstance(path, (str, os.PathLike)):
         raise ValueError(f"{what} must be a path, got {safe_repr(path)}.")
-    path = Path(path)
+    return Path(path)
+
+
+def as_path(path, what):
+    """``path`` as a :class:`~pathlib.Path` to an existing regular file."""
+    path = _to_path(path, what)
     if not path.exists():
         raise ValueError(f"{what}: file {str(path)!r} does not exist.")
     if not path.is_file():
@@ -71,9 +75,7 @@ def as_path(path, what):
 
 def as_dir(path, what):
     """``path`` as a :class:`~pathlib.Path` to an existing directory."""
-    if not isinstance(path, (str, os.PathLike)):
-        raise ValueError(f"{what} must be a path, got {safe_repr(path)}.")
-    path = Path(path)
+    path = _to_path(path, what)
     if not path.is_dir():
         raise ValueError(f"{what}: {str(path)!r} is not a directory.")
     return path

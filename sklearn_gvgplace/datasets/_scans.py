@@ -1,7 +1,5 @@
 """The last step of every loader and of the generator: a place graph with scans."""
 
-import numpy as np
-
 from .._graph import PlaceGraph
 from ..utils._sensor import DEFAULT_MAX_RANGE
 
@@ -12,32 +10,33 @@ def scanned_place_graph(
     positions,
     edges,
     *,
-    n_beams=180,
-    fov=np.pi,
+    labels,
+    class_names,
+    grid,
+    name,
+    node_attrs,
+    label_raster=None,
     max_range=DEFAULT_MAX_RANGE,
-    noise_std=0.0,
-    heading="neighbor",
-    unknown="occupied",
-    random_state=None,
-    **graph_params,
+    **scan_params,
 ):
     """A :class:`~sklearn_gvgplace.PlaceGraph` with scans ray-cast at its nodes.
 
-    ``graph_params`` (``labels``, ``class_names``, ``grid``, ``label_raster``,
-    ``name``, ``node_attrs``) go to the graph, which keeps ``max_range``; the
-    other arguments are those of
-    :func:`~sklearn_gvgplace.raycast.simulate_scans`, cast on ``grid``.
+    The graph keeps ``max_range``, the range of its scans;
+    ``scan_params`` are the other arguments of
+    :func:`~sklearn_gvgplace.raycast.simulate_scans` (``n_beams``,
+    ``noise_std``, ``heading``, ...), cast on ``grid``.
     """
     from ..raycast import simulate_scans
 
-    graph = PlaceGraph(positions, edges, max_range=max_range, **graph_params)
-    return simulate_scans(
-        graph,
-        n_beams=n_beams,
-        fov=fov,
+    graph = PlaceGraph(
+        positions,
+        edges,
+        labels=labels,
+        class_names=class_names,
         max_range=max_range,
-        noise_std=noise_std,
-        heading=heading,
-        unknown=unknown,
-        random_state=random_state,
+        grid=grid,
+        label_raster=label_raster,
+        name=name,
+        node_attrs=node_attrs,
     )
+    return simulate_scans(graph, max_range=max_range, **scan_params)

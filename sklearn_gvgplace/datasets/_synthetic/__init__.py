@@ -3,22 +3,6 @@
 ``_buildings`` makes the buildings (:func:`make_office_building`,
 :func:`make_buildings`); ``_layouts`` draws the floor plans of each style,
 ``_floorplan`` their rooms, walls and doors and the raster, ``_furniture``
-the furniture and ``_artefacts`` the look of a scanned map. The public names
-are re-exported from :mod:`sklearn_gvgplace.datasets`.
+the furniture and ``_artefacts`` the look of a scanned map. Its public names
+are re-exported from :mod:`sklearn_gvgplace.datasets` only.
 """
-
-from ._buildings import (
-    ALL_BUILDING_STYLES,
-    ARTEFACT_KINDS,
-    BUILDING_STYLES,
-    make_buildings,
-    make_office_building,
-)
-
-__all__ = [
-    "ALL_BUILDING_STYLES",
-    "ARTEFACT_KINDS",
-    "BUILDING_STYLES",
-    "make_buildings",
-    "make_office_building",
-]

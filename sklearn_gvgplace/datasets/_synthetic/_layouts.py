@@ -29,11 +29,14 @@ def _end_block(plan, rect, door_side, rng):
     fill_strip(plan, rect, door_side, MIX_END, rng, single=True)
 
 
+def _end_length(rng, low, high, s, p=0.5):
+    """Length (m) of a wing's end room, with probability ``p``; else 0 (none)."""
+    return rng.uniform(low, high) * max(s, 0.7) if rng.random() < p else 0.0
+
+
 def _wing_ends(rng, L, s):
     """Lengths (m) of the end rooms of a wing; 0 = the corridor runs to the wall."""
-    ends = []
-    for _ in range(2):
-        ends.append(rng.uniform(4.5, 8.0) * max(s, 0.7) if rng.random() < 0.55 else 0.0)
+    ends = [_end_length(rng, 4.5, 8.0, s, p=0.55) for _ in range(2)]
     if sum(ends) > 0.4 * L:
         ends = [e * 0.4 * L / sum(ends) for e in ends]
     return ends
@@ -148,6 +151,7 @@ def loop_style(plan, rng, scale):
 def l_style(plan, rng, scale):
     """Two wings at a right angle; their corridors meet at the corner."""
     s, d = _dims(scale)
+    # The same steps as t_style's wings, kept apart: each layout has its own ranges.
     cwA, cwB = rng.uniform(1.6, 2.6), rng.uniform(1.6, 2.6)
     dAS, dAN = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
     dBW, dBE = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
@@ -155,8 +159,8 @@ def l_style(plan, rng, scale):
     WB = dBW + cwB + dBE
     LA = max(WB + 8.0, rng.uniform(28.0, 45.0) * s)
     LB = max(6.0, rng.uniform(12.0, 25.0) * s)
-    eA = rng.uniform(4.5, 8.0) * max(s, 0.7) if rng.random() < 0.5 else 0.0
-    eB = rng.uniform(3.5, 6.0) * max(s, 0.7) if rng.random() < 0.5 else 0.0
+    eA = _end_length(rng, 4.5, 8.0, s)
+    eB = _end_length(rng, 3.5, 6.0, s)
     top = WA + LB
     xW = LA - WB  # west edge of wing B
     xB0, xB1 = xW + dBW, xW + dBW + cwB
@@ -192,7 +196,7 @@ def t_style(plan, rng, scale):
     LA = max(WB + 12.0, rng.uniform(34.0, 55.0) * s)
     LB = max(6.0, rng.uniform(12.0, 24.0) * s)
     eL, eR = _wing_ends(rng, LA - WB, s)
-    eB = rng.uniform(3.5, 6.0) * max(s, 0.7) if rng.random() < 0.5 else 0.0
+    eB = _end_length(rng, 3.5, 6.0, s)
     lo, hi = eL + 3.0, LA - eR - 3.0 - WB
     xs = lo + rng.random() * max(hi - lo, 0.0)
     top = WA + LB
