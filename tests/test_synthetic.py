@@ -11,10 +11,10 @@ from scipy import ndimage
 from sklearn_gvgplace import NodeTable, PlaceGraph
 from sklearn_gvgplace.datasets import (
     BUILDING_STYLES,
-    _synthetic,
     make_buildings,
     make_office_building,
 )
+from sklearn_gvgplace.datasets._synthetic import _buildings as _synthetic
 from sklearn_gvgplace.datasets._synthetic._floorplan import (
     CORRIDOR,
     ROOM_TYPES,
