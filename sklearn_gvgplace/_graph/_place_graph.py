@@ -1,25 +1,17 @@
-"""The data model: occupancy grids, place graphs and the scikit-learn row container.
-
-A :class:`PlaceGraph` is one map: the nodes of its generalized Voronoi graph with
-their poses, laser scans and labels, and optionally the occupancy grid they were
-taken in. A :class:`NodeTable` stacks the nodes of many maps as scikit-learn rows;
-indexing it returns the induced sub-graph, so the graph travels with the rows
-through ``cross_validate`` and ``GridSearchCV``.
-"""
+"""One map: the places of a generalized Voronoi graph with their laser scans."""
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
-from scipy import sparse
 
-__all__ = ["OccupancyGrid", "PlaceGraph", "NodeTable", "PAPER_CLASS_NAMES"]
+from ..utils import DEFAULT_MAX_RANGE, induced_edges, symmetric_csr
+from ._checks import _as_edges, _first_bad_row, _normalise_index
+from ._occupancy_grid import OccupancyGrid
+
+__all__ = ["PAPER_CLASS_NAMES", "PlaceGraph", "default_beam_angles"]
 
 #: The paper's three classes.
 PAPER_CLASS_NAMES = {1: "room", 2: "group space", 3: "corridor"}
-
-OCCUPIED_THRESHOLD = 50
 
 
 def default_beam_angles(n_beams, fov=np.pi):
@@ -29,205 +21,6 @@ def default_beam_angles(n_beams, fov=np.pi):
     centred on the heading.
     """
     return (np.arange(n_beams) - (n_beams - 1) / 2.0) * (fov / n_beams)
-
-
-class OccupancyGrid:
-    """An occupancy grid map in the ROS ``map_server`` convention.
-
-    Parameters
-    ----------
-    data : array-like of shape (H, W)
-        Cell values as in ``nav_msgs/OccupancyGrid``: -1 unknown, 0 free,
-        100 occupied (values in between are occupancy probabilities in percent).
-        Row 0 is the top of the map (the largest y), as in the map image.
-    resolution : float
-        Size of a cell in metres.
-    origin : tuple of (x, y) or (x, y, yaw), default=(0, 0, 0)
-        Pose of the lower-left corner of the map in the world frame. Only
-        ``yaw = 0`` is supported by the ray caster.
-
-    Attributes
-    ----------
-    occupied, free, unknown : ndarray of bool, shape (H, W)
-        Cells with ``data >= 50``, ``0 <= data < 50`` and ``data < 0``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from sklearn_gvgplace import OccupancyGrid
-    >>> occ = np.zeros((4, 6), dtype=bool)
-    >>> occ[0, :] = True
-    >>> grid = OccupancyGrid.from_occupied(occ, resolution=0.5)
-    >>> grid.shape, grid.extent
-    ((4, 6), (0.0, 3.0, 0.0, 2.0))
-    >>> grid.cell_to_world([3], [0])
-    array([[0.25, 0.25]])
-    """
-
-    def __init__(self, data, resolution, origin=(0.0, 0.0, 0.0)):
-        data = np.asarray(data)
-        if data.ndim != 2 or data.size == 0:
-            raise ValueError(
-                f"OccupancyGrid: data must be a non-empty 2-D array, got shape "
-                f"{data.shape}."
-            )
-        if data.dtype == bool:
-            data = np.where(data, 100, 0)
-        if not np.issubdtype(data.dtype, np.number):
-            raise ValueError(f"OccupancyGrid: data must be numeric, got {data.dtype}.")
-        if np.issubdtype(data.dtype, np.floating) and not np.all(np.isfinite(data)):
-            raise ValueError("OccupancyGrid: data holds NaN or infinite values.")
-        if data.min() < -1 or data.max() > 100:
-            raise ValueError(
-                "OccupancyGrid: cell values must lie in [-1, 100] (-1 unknown, "
-                f"0 free, 100 occupied); got [{data.min()}, {data.max()}]."
-            )
-        self.data = data.astype(np.int8)
-        if not (
-            isinstance(resolution, numbers.Real)
-            and np.isfinite(resolution)
-            and resolution > 0
-        ):
-            raise ValueError(
-                f"OccupancyGrid: resolution must be a positive number of metres, "
-                f"got {resolution!r}."
-            )
-        self.resolution = float(resolution)
-        origin = tuple(float(v) for v in origin)
-        if len(origin) == 2:
-            origin = (*origin, 0.0)
-        if len(origin) != 3 or not np.all(np.isfinite(origin)):
-            raise ValueError(
-                f"OccupancyGrid: origin must be finite (x, y[, yaw]), got {origin!r}."
-            )
-        self.origin = origin
-
-    @classmethod
-    def from_occupied(cls, occupied, resolution, origin=(0.0, 0.0, 0.0)):
-        """Grid from a boolean obstacle mask (True = occupied, False = free)."""
-        occupied = np.asarray(occupied, dtype=bool)
-        return cls(np.where(occupied, 100, 0).astype(np.int8), resolution, origin)
-
-    @property
-    def shape(self):
-        return self.data.shape
-
-    @property
-    def occupied(self):
-        return self.data >= OCCUPIED_THRESHOLD
-
-    @property
-    def free(self):
-        return (self.data >= 0) & (self.data < OCCUPIED_THRESHOLD)
-
-    @property
-    def unknown(self):
-        return self.data < 0
-
-    @property
-    def extent(self):
-        """``(xmin, xmax, ymin, ymax)`` of the map in metres."""
-        h, w = self.shape
-        x0, y0 = self.origin[:2]
-        return (x0, x0 + w * self.resolution, y0, y0 + h * self.resolution)
-
-    def obstacle_mask(self, unknown="occupied"):
-        """Cells that stop a ray or block the GVG.
-
-        Parameters
-        ----------
-        unknown : {"occupied", "free"}, default="occupied"
-            Whether unknown cells count as obstacles.
-        """
-        if unknown == "occupied":
-            return self.occupied | self.unknown
-        if unknown == "free":
-            return self.occupied
-        raise ValueError(f"unknown must be 'occupied' or 'free', got {unknown!r}.")
-
-    def world_to_cell(self, xy):
-        """Row and column indices of the cells holding world points ``xy`` (n, 2)."""
-        xy = np.atleast_2d(np.asarray(xy, dtype=float))
-        h = self.shape[0]
-        cols = np.floor((xy[:, 0] - self.origin[0]) / self.resolution).astype(np.int64)
-        rows = h - 1 - np.floor((xy[:, 1] - self.origin[1]) / self.resolution)
-        return rows.astype(np.int64), cols
-
-    def cell_to_world(self, rows, cols):
-        """World coordinates (n, 2) of the centres of cells ``(rows, cols)``."""
-        rows = np.asarray(rows, dtype=float)
-        cols = np.asarray(cols, dtype=float)
-        h = self.shape[0]
-        x = self.origin[0] + (cols + 0.5) * self.resolution
-        y = self.origin[1] + (h - rows - 0.5) * self.resolution
-        return np.column_stack([x, y])
-
-    def contains(self, xy):
-        """Whether the world points ``xy`` (n, 2) lie inside the map."""
-        rows, cols = self.world_to_cell(xy)
-        h, w = self.shape
-        return (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
-
-    def __repr__(self):
-        return (
-            f"OccupancyGrid(shape={self.shape}, resolution={self.resolution}, "
-            f"origin={self.origin})"
-        )
-
-    def __eq__(self, other):
-        return (
-            isinstance(other, OccupancyGrid)
-            and self.resolution == other.resolution
-            and self.origin == other.origin
-            and np.array_equal(self.data, other.data)
-        )
-
-    __hash__ = None
-
-
-def _as_edges(edges, n_nodes, where):
-    """Validated (E, 2) int64 edge array, each undirected edge once."""
-    edges = np.asarray(edges if edges is not None else np.empty((0, 2)))
-    if edges.size == 0:
-        return np.empty((0, 2), dtype=np.int64)
-    if edges.ndim != 2 or edges.shape[1] != 2:
-        raise ValueError(f"{where}: edges must have shape (E, 2), got {edges.shape}.")
-    if not np.issubdtype(edges.dtype, np.integer):
-        if (
-            not np.issubdtype(edges.dtype, np.number)
-            or not np.all(np.isfinite(edges))
-            or np.any(edges != np.round(edges))
-        ):
-            raise ValueError(f"{where}: edges must hold integer node indices.")
-    edges = edges.astype(np.int64)
-    bad = np.flatnonzero(np.any((edges < 0) | (edges >= n_nodes), axis=1))
-    if bad.size:
-        e = bad[0]
-        raise ValueError(
-            f"{where}: edge {e} = {tuple(edges[e])} names a node outside "
-            f"[0, {n_nodes}) ({bad.size} such edges)."
-        )
-    loops = np.flatnonzero(edges[:, 0] == edges[:, 1])
-    if loops.size:
-        raise ValueError(
-            f"{where}: edge {loops[0]} is a self-loop on node {edges[loops[0], 0]}."
-        )
-    canonical = np.sort(edges, axis=1)
-    _, first, counts = np.unique(
-        canonical, axis=0, return_index=True, return_counts=True
-    )
-    if np.any(counts > 1):
-        dup = canonical[first[np.argmax(counts > 1)]]
-        raise ValueError(
-            f"{where}: edge ({dup[0]}, {dup[1]}) is given more than once "
-            "(edges are undirected)."
-        )
-    return edges
-
-
-def _first_bad_row(mask):
-    rows = np.flatnonzero(mask.any(axis=1) if mask.ndim == 2 else mask)
-    return rows[0], rows.size
 
 
 class PlaceGraph:
@@ -285,7 +78,7 @@ class PlaceGraph:
         beam_angles=None,
         labels=None,
         class_names=None,
-        max_range=30.0,
+        max_range=DEFAULT_MAX_RANGE,
         grid=None,
         label_raster=None,
         name="map",
@@ -431,13 +224,8 @@ class PlaceGraph:
 
     def adjacency(self):
         """Symmetric CSR matrix (n_nodes, n_nodes) of edge lengths."""
-        n = self.n_nodes
         i, j = self.edges.T
-        d = self.edge_lengths()
-        return sparse.csr_matrix(
-            (np.concatenate([d, d]), (np.concatenate([i, j]), np.concatenate([j, i]))),
-            shape=(n, n),
-        )
+        return symmetric_csr(self.n_nodes, i, j, self.edge_lengths())
 
     def degree(self):
         """Number of neighbours of each node."""
@@ -489,18 +277,15 @@ class PlaceGraph:
     def subgraph(self, index):
         """The sub-graph induced by the nodes ``index`` (in that order)."""
         index = _normalise_index(index, self.n_nodes)
-        new_id = np.full(self.n_nodes, -1, dtype=np.int64)
-        new_id[index] = np.arange(index.size)
         if np.unique(index).size != index.size:
             raise ValueError(
                 f"map {self.name!r}: a sub-graph cannot repeat nodes; got duplicate "
                 "indices."
             )
-        e = new_id[self.edges]
-        e = e[(e >= 0).all(axis=1)]
+        edges, _ = induced_edges(self.edges, index, self.n_nodes)
         return self._replace(
             positions=self.positions[index],
-            edges=e,
+            edges=edges,
             headings=self.headings[index],
             scans=None if self.scans is None else self.scans[index],
             labels=self.labels[index],
@@ -579,7 +364,7 @@ class PlaceGraph:
             beam_angles=G.graph.get("beam_angles"),
             labels=[G.nodes[v].get("label", -1) for v in nodes],
             class_names=G.graph.get("class_names"),
-            max_range=G.graph.get("max_range", 30.0),
+            max_range=G.graph.get("max_range", DEFAULT_MAX_RANGE),
             grid=G.graph.get("grid"),
             label_raster=G.graph.get("label_raster"),
             name=name,
@@ -597,271 +382,3 @@ class PlaceGraph:
         """Number of nodes per label (``-1`` = unlabelled), as a dict."""
         values, counts = np.unique(self.labels, return_counts=True)
         return {int(v): int(c) for v, c in zip(values, counts)}
-
-
-def _normalise_index(key, n):
-    """Integer index array from an int array, list, slice or boolean mask."""
-    if isinstance(key, tuple):
-        # The ``X[idx, ...]`` form of sklearn.utils._safe_indexing.
-        rest = key[1:]
-        if any(k is not Ellipsis for k in rest):
-            raise IndexError(
-                "NodeTable supports only row indexing: X[rows] or X[rows, ...]."
-            )
-        key = key[0]
-    if isinstance(key, slice):
-        return np.arange(n)[key]
-    if isinstance(key, numbers.Integral):
-        raise IndexError(
-            "Index a NodeTable with an array, a list, a slice or a mask (a single "
-            "integer would drop the row axis); use X[[i]]."
-        )
-    key = np.asarray(key)
-    if key.dtype == bool:
-        if key.shape != (n,):
-            raise IndexError(
-                f"boolean index has shape {key.shape}, the table has {n} rows."
-            )
-        return np.flatnonzero(key)
-    if key.size == 0:
-        return np.empty(0, dtype=np.int64)
-    if not np.issubdtype(key.dtype, np.integer):
-        raise IndexError(f"row indices must be integers, got dtype {key.dtype}.")
-    key = key.astype(np.int64).ravel()
-    if np.any((key < -n) | (key >= n)):
-        raise IndexError(f"row index out of range for a table of {n} rows.")
-    return np.where(key < 0, key + n, key)
-
-
-class NodeTable:
-    """The nodes of one or many place graphs, as scikit-learn rows.
-
-    Each row is a layer-1 GVG node. The table keeps, per row, its map, pose, scan,
-    label and neighbours. Indexing with integer arrays, lists, slices, boolean
-    masks (and the ``X[idx, ...]`` form used by scikit-learn's
-    ``_safe_indexing``) returns the induced sub-graph: edges to rows left out are
-    dropped, nothing else is lost. That lets a graph cross ``cross_validate``
-    and ``GridSearchCV`` intact when the splits follow ``groups=map_ids``.
-    Rows may come in any order; per-row arrays follow the row order.
-
-    Build it with :meth:`from_graphs`.
-
-    Attributes
-    ----------
-    graphs : list of PlaceGraph
-        The maps, each holding only the nodes of this table.
-    map_ids : ndarray of shape (n_rows,)
-        Index of each row's map in the list given to :meth:`from_graphs`
-        (use as ``groups=``).
-    map_names : list of str
-        Names of the maps, indexed by ``map_ids``.
-    node_index : ndarray of shape (n_rows,)
-        Index of each row's node in its original map.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from sklearn_gvgplace import NodeTable, PlaceGraph
-    >>> a = PlaceGraph([[0, 0], [1, 0], [2, 0]], [[0, 1], [1, 2]],
-    ...                scans=np.ones((3, 180)), labels=[3, 3, 1], name="a")
-    >>> b = PlaceGraph([[5, 5], [5, 6]], [[0, 1]],
-    ...                scans=np.ones((2, 180)), name="b")
-    >>> X = NodeTable.from_graphs([a, b])
-    >>> X.shape, X.map_ids.tolist(), X.labels.tolist()
-    ((5,), [0, 0, 0, 1, 1], [3, 3, 1, -1, -1])
-    >>> sub = X[[0, 2, 3, 4]]
-    >>> [g.n_edges for g in sub.graphs], sub.edges.tolist()
-    ([0, 1], [[2, 3]])
-    """
-
-    def __init__(self, graphs, graph_map_ids, graph_node_index, map_names, row_pos):
-        # graphs[k] holds the nodes of map graph_map_ids[k]; graph_node_index[k]
-        # gives their indices in the original map. Row r of the table is entry
-        # row_pos[r] of the concatenation of the graphs' nodes.
-        self.graphs = list(graphs)
-        self._graph_map_ids = np.asarray(graph_map_ids, dtype=np.int64)
-        self._graph_node_index = [np.asarray(v, np.int64) for v in graph_node_index]
-        self.map_names = list(map_names)
-        self._row_pos = np.asarray(row_pos, dtype=np.int64)
-        sizes = [g.n_nodes for g in self.graphs]
-        self._offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        self._graph_of_pos = np.repeat(np.arange(len(sizes)), sizes)
-
-    @classmethod
-    def from_graphs(cls, graphs):
-        """Stack the nodes of ``graphs`` (a PlaceGraph or a list of them) as rows.
-
-        All maps must carry scans with the same number of beams and beam angles.
-        """
-        if isinstance(graphs, PlaceGraph):
-            graphs = [graphs]
-        graphs = list(graphs)
-        if not graphs:
-            raise ValueError("NodeTable.from_graphs needs at least one PlaceGraph.")
-        for k, g in enumerate(graphs):
-            if not isinstance(g, PlaceGraph):
-                raise ValueError(
-                    f"NodeTable.from_graphs: item {k} is a {type(g).__name__}, not a "
-                    "PlaceGraph."
-                )
-            if g.scans is None:
-                raise ValueError(
-                    f"map {g.name!r} has no scans: simulate them "
-                    "(sklearn_gvgplace.raycast.simulate_scans) or read a log first."
-                )
-        ref = graphs[0]
-        for g in graphs[1:]:
-            if g.n_beams != ref.n_beams or not np.allclose(
-                g.beam_angles, ref.beam_angles
-            ):
-                raise ValueError(
-                    f"map {g.name!r} has {g.n_beams} beams at other angles than map "
-                    f"{ref.name!r} ({ref.n_beams} beams): all maps of a NodeTable "
-                    "need the same scan layout."
-                )
-        n_rows = sum(g.n_nodes for g in graphs)
-        return cls(
-            graphs,
-            np.arange(len(graphs)),
-            [np.arange(g.n_nodes) for g in graphs],
-            [g.name for g in graphs],
-            np.arange(n_rows),
-        )
-
-    # -------------------------------------------------------------- row access
-    @property
-    def shape(self):
-        return (int(self._row_pos.size),)
-
-    def __len__(self):
-        return int(self._row_pos.size)
-
-    @property
-    def n_maps(self):
-        return len(self.graphs)
-
-    def _rows(self, attr, width=()):
-        if not self.graphs:
-            return np.empty((0, *width))
-        stacked = np.concatenate([getattr(g, attr) for g in self.graphs], axis=0)
-        return stacked[self._row_pos]
-
-    @property
-    def map_ids(self):
-        """Map of each row, indexing ``map_names`` (use as ``groups=``)."""
-        return self._graph_map_ids[self._graph_of_pos[self._row_pos]]
-
-    @property
-    def node_index(self):
-        """Index of each row's node in its original map."""
-        if not self.graphs:
-            return np.empty(0, dtype=np.int64)
-        return np.concatenate(self._graph_node_index)[self._row_pos]
-
-    @property
-    def labels(self):
-        """Label of each row, -1 for unlabelled."""
-        return self._rows("labels").astype(np.int64)
-
-    @property
-    def positions(self):
-        return self._rows("positions", (2,))
-
-    @property
-    def headings(self):
-        return self._rows("headings")
-
-    @property
-    def scans(self):
-        n_beams = self.graphs[0].n_beams if self.graphs else 0
-        return self._rows("scans", (n_beams,))
-
-    @property
-    def beam_angles(self):
-        return self.graphs[0].beam_angles if self.graphs else None
-
-    @property
-    def max_range(self):
-        return max((g.max_range for g in self.graphs), default=30.0)
-
-    @property
-    def edges(self):
-        """Edges as pairs of row indices, shape (n_edges, 2)."""
-        if not self.graphs:
-            return np.empty((0, 2), dtype=np.int64)
-        row_of_pos = np.empty_like(self._row_pos)
-        row_of_pos[self._row_pos] = np.arange(self._row_pos.size)
-        parts = [g.edges + off for g, off in zip(self.graphs, self._offsets[:-1])]
-        return row_of_pos[np.concatenate(parts, axis=0)]
-
-    def adjacency(self):
-        """Symmetric CSR matrix (n_rows, n_rows) of edge lengths, in row order."""
-        n = len(self)
-        e = self.edges
-        d = np.linalg.norm(self.positions[e[:, 0]] - self.positions[e[:, 1]], axis=1)
-        return sparse.csr_matrix(
-            (np.concatenate([d, d]), (np.concatenate(e.T[::-1]), np.concatenate(e.T))),
-            shape=(n, n),
-        )
-
-    def __getitem__(self, key):
-        index = _normalise_index(key, len(self))
-        if np.unique(index).size != index.size:
-            raise IndexError(
-                "NodeTable rows are graph nodes and cannot be repeated (bootstrap "
-                "resampling does not apply to graphs)."
-            )
-        pos = self._row_pos[index]
-        which = self._graph_of_pos[pos]
-        # Maps in the order their rows first appear; nodes of a map in row order.
-        maps_in_order = which[np.sort(np.unique(which, return_index=True)[1])]
-        rank_of_map = np.empty(max(len(self.graphs), 1), dtype=np.int64)
-        rank_of_map[maps_in_order] = np.arange(maps_in_order.size)
-        order = np.argsort(rank_of_map[which], kind="stable")
-        graphs, node_index, sizes = [], [], []
-        for m in maps_in_order.tolist():
-            local = pos[which == m] - self._offsets[m]
-            graphs.append(self.graphs[m].subgraph(local))
-            node_index.append(self._graph_node_index[m][local])
-            sizes.append(local.size)
-        new_pos = np.empty(index.size, dtype=np.int64)
-        new_pos[order] = np.arange(index.size)
-        return NodeTable(
-            graphs,
-            self._graph_map_ids[maps_in_order],
-            node_index,
-            self.map_names,
-            new_pos,
-        )
-
-    def to_graphs(self):
-        """The maps of this table as PlaceGraphs (the induced sub-graphs)."""
-        return [g.subgraph(np.arange(g.n_nodes)) for g in self.graphs]
-
-    def to_frame(self):
-        """A :class:`pandas.DataFrame` with one row per node (pandas required)."""
-        try:
-            import pandas as pd
-        except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError("NodeTable.to_frame needs pandas installed.") from exc
-        pos = self.positions
-        degree = np.bincount(self.edges.ravel(), minlength=len(self))
-        return pd.DataFrame(
-            {
-                "map": [self.map_names[m] for m in self.map_ids],
-                "map_id": self.map_ids,
-                "node": self.node_index,
-                "x": pos[:, 0],
-                "y": pos[:, 1],
-                "heading": self.headings,
-                "label": self.labels,
-                "degree": degree,
-                "scan": list(self.scans),
-            }
-        )
-
-    def __repr__(self):
-        return (
-            f"NodeTable(n_rows={len(self)}, n_maps={self.n_maps}, "
-            f"n_edges={sum(g.n_edges for g in self.graphs)})"
-        )
