@@ -22,9 +22,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from sklearn_gvgplace.baselines import LaserScanFeatures
-from sklearn_gvgplace.baselines._crf import (
+from sklearn_gvgplace.baselines._crf import _undirected_edges
+from sklearn_gvgplace.baselines._potts import (
     _chain_decomposition,
-    _check_graph,
     _peel_trees,
     _potts_inference,
 )
@@ -158,7 +158,7 @@ def bench_crf(repeat):
     )
     graph = sp.coo_matrix((w, (u, v)), shape=(n, n))
     graph = (graph + graph.T).tocsr()
-    t_check, _ = best_of(lambda: _check_graph(graph, n), repeat)
+    t_check, _ = best_of(lambda: _undirected_edges(graph, n), repeat)
     print(f"  graph validation in predict (symmetry, signs): {t_check:.3f} s")
     acc_base = np.mean(theta.argmax(1) == region)
     modes = (("max", "MAP (max-product)"), ("sum", "marginals (sum-product)"))

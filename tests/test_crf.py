@@ -20,7 +20,7 @@ from sklearn_gvgplace.baselines import (
     LabelledOnlyClassifier,
     LaserScanFeatures,
 )
-from sklearn_gvgplace.baselines._crf import (
+from sklearn_gvgplace.baselines._potts import (
     _chain_decomposition,
     _peel_trees,
     _potts_energy,
