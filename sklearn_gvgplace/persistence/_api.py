@@ -5,8 +5,8 @@ import platform
 from pathlib import Path
 
 from ._allowlist import get_allowlist
-from ._codec import CorruptModelError, Decoder, Encoder
 from ._container import FORMAT_NAME, FORMAT_VERSION, read_container, write_container
+from ._decoder import CorruptModelError, Decoder, Encoder
 
 __all__ = ["load_model", "read_metadata", "save_model"]
 
