@@ -6,7 +6,9 @@ from pathlib import Path
 
 from ._allowlist import get_allowlist
 from ._container import FORMAT_NAME, FORMAT_VERSION, read_container, write_container
-from ._decoder import CorruptModelError, Decoder, Encoder
+from ._decoder import Decoder
+from ._encoder import Encoder
+from ._grammar import CorruptModelError
 
 __all__ = ["load_model", "read_metadata", "save_model"]
 

@@ -9,7 +9,7 @@ import safetensors
 import safetensors.numpy
 
 from ..utils._files import atomic_write_bytes
-from ._decoder import CorruptModelError
+from ._grammar import CorruptModelError
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "read_container", "write_container"]
 
