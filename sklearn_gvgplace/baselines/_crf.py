@@ -3,7 +3,6 @@
 from numbers import Integral, Real
 
 import numpy as np
-import scipy.sparse as sp
 from scipy.optimize import minimize_scalar
 from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
 from sklearn.model_selection import check_cv, cross_val_predict
@@ -28,11 +27,6 @@ def _undirected_edges(graph, n_samples):
     Sorted by ``u`` then ``v``; the diagonal (self loops, which never change a
     Potts energy) and zero weights are dropped.
     """
-    if not sp.issparse(graph) and getattr(graph, "ndim", 2) != 2:
-        # check_graph says "2-dimensional"; the CRF has always said "2-D"
-        raise ValueError(
-            f"graph must be 2-D (n_samples, n_samples); got shape {graph.shape}."
-        )
     coo = check_graph(graph, n_samples, symmetric=True)
     upper = coo.row < coo.col
     u, v, s = coo.row[upper], coo.col[upper], coo.data[upper]

@@ -56,8 +56,8 @@ def check_graph(graph, n_samples, *, symmetric=False, name="graph"):
             ) from exc
         if dense.ndim != 2:
             raise ValueError(
-                f"{name} must be 2-dimensional of shape (n_samples, n_samples); "
-                f"got an array of shape {dense.shape}."
+                f"{name} must be 2-D (2-dimensional, of shape (n_samples, "
+                f"n_samples)); got an array of shape {dense.shape}."
             )
         coo = sp.coo_array(dense)
     if coo.shape != (n_samples, n_samples):
