@@ -18,7 +18,7 @@ import numpy as np
 
 from sklearn_gvgplace import MultiLayerGVGTransformer, NodeTable
 from sklearn_gvgplace.datasets import make_buildings
-from sklearn_gvgplace.multilayer import coarsen_graph, neighbour_lists
+from sklearn_gvgplace.multilayer import coarsen_graph, neighbor_lists
 from sklearn_gvgplace.multilayer._virtual_scan import fuse_virtual_scans
 from sklearn_gvgplace.raycast import cast_rays, integrate_scans
 
@@ -88,7 +88,7 @@ def main():
     g = graphs[1]
     n = g.n_nodes
     kept, _, _ = coarsen_graph(n, g.edges)
-    indptr, indices = neighbour_lists(n, g.edges)
+    indptr, indices = neighbor_lists(n, g.edges)
     ranges = np.where(g.scans <= 30.0, g.scans, np.inf)
     angles = g.headings[:, None] + g.beam_angles[None, :]
     centres = kept[:200]

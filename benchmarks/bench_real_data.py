@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sklearn_gvgplace.datasets import load_cold_sequences, load_labelled_grid
+from sklearn_gvgplace.datasets import load_cold_sequences, load_labeled_grid
 from sklearn_gvgplace.experiments import format_tables, run_paper_protocol
 
 DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
@@ -77,7 +77,7 @@ def main():
     run(f"COLD ({args.graph}): Freiburg <-> Saarbruecken", cold, [fr, sa], args)
 
     ipa = [
-        load_labelled_grid(
+        load_labeled_grid(
             args.data_dir / "ipa" / f"training_{name}.png", random_state=args.seed
         )
         for name in ("intel", "Fr52", "Fr101")

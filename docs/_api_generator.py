@@ -52,8 +52,8 @@ SECTIONS = [
             (
                 "Evaluation",
                 [
-                    "labelled_accuracy",
-                    "labelled_accuracy_score",
+                    "labeled_accuracy",
+                    "labeled_accuracy_score",
                     "LeaveManyOut",
                     "transductive_cross_validate",
                 ],
@@ -100,7 +100,7 @@ SECTIONS = [
             ),
             (
                 "Labelled floor maps",
-                ["load_labelled_grid", "LABELLED_GRID_CODES", "MOZOS_CLASS_NAMES"],
+                ["load_labeled_grid", "LABELED_GRID_CODES", "MOZOS_CLASS_NAMES"],
             ),
             ("CARMEN logs", ["read_carmen_log", "CarmenLog", "assign_nearest_scans"]),
         ],
@@ -118,7 +118,7 @@ SECTIONS = [
                     "coarsen_graph",
                     "fuse_virtual_scans",
                     "graph_weights",
-                    "neighbour_lists",
+                    "neighbor_lists",
                 ],
             ),
         ],
@@ -145,7 +145,7 @@ SECTIONS = [
         [
             (
                 "Estimators",
-                ["LaserScanFeatures", "GraphCRFClassifier", "LabelledOnlyClassifier"],
+                ["LaserScanFeatures", "GraphCRFClassifier", "LabeledOnlyClassifier"],
             ),
             (
                 "Pipelines",
@@ -165,9 +165,9 @@ SECTIONS = [
             (
                 "Metrics",
                 [
-                    "labelled_accuracy",
-                    "labelled_accuracy_score",
-                    "labelled_confusion_matrix",
+                    "labeled_accuracy",
+                    "labeled_accuracy_score",
+                    "labeled_confusion_matrix",
                 ],
             )
         ],

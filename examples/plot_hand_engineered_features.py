@@ -22,7 +22,7 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
-from sklearn_gvgplace import labelled_accuracy_score
+from sklearn_gvgplace import labeled_accuracy_score
 from sklearn_gvgplace.baselines import LaserScanFeatures
 from sklearn_gvgplace.datasets import make_buildings
 
@@ -64,5 +64,5 @@ svm.fit(train.scans, train.labels)
 y_pred = svm.predict(test.scans)
 print(
     f"SVM trained on {train.name}, tested on {test.name}: "
-    f"{labelled_accuracy_score(test.labels, y_pred):.3f}"
+    f"{labeled_accuracy_score(test.labels, y_pred):.3f}"
 )

@@ -10,7 +10,7 @@ The paper's method is one scikit-learn :class:`~sklearn.pipeline.Pipeline`:
 layer and fuses their predictions. This example fits it on small synthetic
 buildings with the paper's protocol: train on one building, the others take
 part in training unlabelled, score the others. Scores ignore the unlabelled
-rows (:func:`~sklearn_gvgplace.labelled_accuracy_score`).
+rows (:func:`~sklearn_gvgplace.labeled_accuracy_score`).
 
 The networks are trained for a few epochs only, to keep the example fast;
 the accuracies are therefore well below what the full training reaches
@@ -33,8 +33,8 @@ from sklearn_gvgplace import (
     LeaveManyOut,
     MultiLayerGVGTransformer,
     NodeTable,
-    labelled_accuracy,
-    labelled_accuracy_score,
+    labeled_accuracy,
+    labeled_accuracy_score,
     transductive_cross_validate,
 )
 from sklearn_gvgplace.datasets import make_buildings
@@ -80,7 +80,7 @@ pipe = Pipeline(
 # with the labels of the test rows hidden (-1), for every split of
 # :class:`~sklearn_gvgplace.LeaveManyOut` (one training building per split;
 # here buildings 0 and 1 in turn), and scores the test rows with
-# :data:`~sklearn_gvgplace.labelled_accuracy`, which skips the rows whose true
+# :data:`~sklearn_gvgplace.labeled_accuracy`, which skips the rows whose true
 # label is -1.
 start = time.perf_counter()
 res = transductive_cross_validate(
@@ -89,7 +89,7 @@ res = transductive_cross_validate(
     X.labels,
     groups=X.map_ids,
     cv=LeaveManyOut(train_groups=[0, 1]),
-    scoring=labelled_accuracy,
+    scoring=labeled_accuracy,
     return_estimator=True,
     return_indices=True,
 )
@@ -112,7 +112,7 @@ for split, fitted in enumerate(res["estimator"]):
     print(f"  {'test map':22s}   L1     L2     L3     fusion")
     for m in np.unique(X.map_ids[res["indices"]["test"][split]]):
         rows = X.map_ids == m
-        scores = [labelled_accuracy_score(X.labels[rows], c[rows]) for c in columns]
+        scores = [labeled_accuracy_score(X.labels[rows], c[rows]) for c in columns]
         print(f"  {X.map_names[m]:22s}" + "".join(f" {s:6.3f}" for s in scores))
 
 # %%
@@ -121,14 +121,14 @@ for split, fitted in enumerate(res["estimator"]):
 # The estimator of the first split was fitted with ``y`` = the labels of
 # building 0 and -1 for every row of the other buildings. Scored against that
 # ``y``, plain accuracy counts every unlabelled row as an error (no prediction
-# is -1); :func:`~sklearn_gvgplace.labelled_accuracy_score` scores the
+# is -1); :func:`~sklearn_gvgplace.labeled_accuracy_score` scores the
 # labelled rows only. Real maps hold unlabelled places in their true labels
 # too (doorways), with the same effect.
 fitted = res["estimator"][0]
 y_pred = fitted.predict(X)
 y_fit = np.where(X.map_ids == 0, X.labels, -1)
 print(f"plain accuracy:    {accuracy_score(y_fit, y_pred):.3f}")
-print(f"labelled accuracy: {labelled_accuracy_score(y_fit, y_pred):.3f}")
+print(f"labelled accuracy: {labeled_accuracy_score(y_fit, y_pred):.3f}")
 
 # %%
 # The fused labels of a test building, errors marked:

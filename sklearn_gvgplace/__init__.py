@@ -26,8 +26,8 @@ _LAZY = {
     "LaserScanFeatures": "baselines",
     "ConfidenceTreeFuser": "fusion",
     "fuse_confidence_trees": "fusion",
-    "labelled_accuracy": "metrics",
-    "labelled_accuracy_score": "metrics",
+    "labeled_accuracy": "metrics",
+    "labeled_accuracy_score": "metrics",
     "LeaveManyOut": "model_selection",
     "transductive_cross_validate": "model_selection",
     "LayeredGraph": "multilayer",
@@ -39,18 +39,45 @@ _LAZY = {
 }
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        import importlib
+# Renamed in 0.2.0 (one, American, spelling of the API); the old names still
+# resolve, with a FutureWarning, until 0.4.0.
+_RENAMED = {
+    "labelled_accuracy": "labeled_accuracy",
+    "labelled_accuracy_score": "labeled_accuracy_score",
+}
 
+
+def __getattr__(name):
+    import importlib
+
+    if name in _LAZY:
         value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
         globals()[name] = value
         return value
+    if name in _RENAMED:
+        from .utils._deprecation import renamed_names_getattr
+
+        resolve = renamed_names_getattr(
+            __name__, _RENAMED, since="0.2.0", removed="0.4.0", stacklevel=3
+        )
+        globals()["__getattr__"] = _lazy_then(resolve)
+        return resolve(name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _lazy_then(resolve_renamed):
+    """This module's __getattr__ with the renamed names served by one resolver."""
+    lazy = __getattr__
+
+    def getattr_(name):
+        return resolve_renamed(name) if name in _RENAMED else lazy(name)
+
+    return getattr_
 
 
 def __dir__():
     return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "PAPER_CLASS_NAMES",
@@ -66,8 +93,8 @@ __all__ = [
     "PlaceGraph",
     "__version__",
     "fuse_confidence_trees",
-    "labelled_accuracy",
-    "labelled_accuracy_score",
+    "labeled_accuracy",
+    "labeled_accuracy_score",
     "load_model",
     "make_gvg_pipeline",
     "make_paper_pipeline",

@@ -1,4 +1,4 @@
-"""Tests of GraphCRFClassifier, its inference, and LabelledOnlyClassifier."""
+"""Tests of GraphCRFClassifier, its inference, and LabeledOnlyClassifier."""
 
 import itertools
 import warnings
@@ -17,7 +17,7 @@ from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from sklearn_gvgplace.baselines import (
     GraphCRFClassifier,
-    LabelledOnlyClassifier,
+    LabeledOnlyClassifier,
     LaserScanFeatures,
 )
 from sklearn_gvgplace.baselines._potts import (
@@ -47,7 +47,7 @@ def _expected_failed_checks(estimator):
     [
         GraphCRFClassifier(LogisticRegression()),
         GraphCRFClassifier(LogisticRegression(), pairwise_weight=1.5, cv=None),
-        LabelledOnlyClassifier(LogisticRegression()),
+        LabeledOnlyClassifier(LogisticRegression()),
     ],
     expected_failed_checks=_expected_failed_checks,
 )
@@ -419,7 +419,7 @@ def test_classes_come_from_labelled_rows():
     y_str = np.where(y_train == -1, -1, labels[np.clip(y_train, 0, 2)]).astype(object)
     for est in (
         GraphCRFClassifier(LogisticRegression(), pairwise_weight=1.0),
-        LabelledOnlyClassifier(LogisticRegression()),
+        LabeledOnlyClassifier(LogisticRegression()),
     ):
         est.fit(X, y_train, **({"graph": G} if "CRF" in type(est).__name__ else {}))
         np.testing.assert_array_equal(est.classes_, [0, 1, 2])
@@ -431,7 +431,7 @@ def test_all_unlabelled_is_an_error():
     X = np.random.RandomState(0).normal(size=(5, 2))
     for est in (
         GraphCRFClassifier(LogisticRegression()),
-        LabelledOnlyClassifier(LogisticRegression()),
+        LabeledOnlyClassifier(LogisticRegression()),
     ):
         with pytest.raises(ValueError, match="no labelled rows"):
             est.fit(X, -np.ones(5, dtype=int))
@@ -500,7 +500,7 @@ def test_labelled_only_equals_fit_on_labelled_rows():
     X, _, y_train, _, _ = grid_problem()
     lab = y_train != -1
     ref = LogisticRegression().fit(X[lab], y_train[lab])
-    est = LabelledOnlyClassifier(LogisticRegression()).fit(X, y_train)
+    est = LabeledOnlyClassifier(LogisticRegression()).fit(X, y_train)
     np.testing.assert_array_equal(est.predict(X), ref.predict(X))
     np.testing.assert_allclose(est.predict_proba(X), ref.predict_proba(X))
     np.testing.assert_allclose(est.decision_function(X), ref.decision_function(X))
@@ -526,7 +526,7 @@ def test_baseline_pipelines_are_one_layer_compositions():
     assert spco.get_params()["fuse__estimator__pairwise_weight"] == 2.0
     assert spco.get_params()["fuse__estimator__estimator__svm__estimator__C"] == 3.0
     assert not spco.get_params()["fuse__estimator__estimator__svm__ensemble"]
-    assert isinstance(svm.get_params()["fuse__estimator"], LabelledOnlyClassifier)
+    assert isinstance(svm.get_params()["fuse__estimator"], LabeledOnlyClassifier)
     assert svm.get_params()["fuse__estimator__estimator__svm__estimator__C"] == 3.0
     assert (
         boost.get_params()["fuse__estimator__estimator__adaboost__n_estimators"] == 10

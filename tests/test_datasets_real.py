@@ -18,7 +18,7 @@ from sklearn_gvgplace.datasets import (
     assign_nearest_scans,
     load_cold,
     load_cold_sequences,
-    load_labelled_grid,
+    load_labeled_grid,
     read_carmen_log,
     read_cold_room_outlines,
     read_ros_map,
@@ -222,7 +222,7 @@ def intel():
 
 
 def test_intel_lab_mozos_classes(intel):
-    g = load_labelled_grid(intel, random_state=0)
+    g = load_labeled_grid(intel, random_state=0)
     counts = g.class_counts()
     assert counts.get(1, 0) > 0 and counts.get(3, 0) > 0 and counts.get(4, 0) > 0
     assert g.class_names == {1: "room", 3: "corridor", 4: "doorway"}
@@ -242,8 +242,8 @@ def test_intel_lab_mozos_classes(intel):
 
 
 def test_intel_lab_paper_classes(intel):
-    mozos = load_labelled_grid(intel, random_state=0)
-    paper = load_labelled_grid(intel, classes="paper", random_state=0)
+    mozos = load_labeled_grid(intel, random_state=0)
+    paper = load_labeled_grid(intel, classes="paper", random_state=0)
     assert paper.n_nodes == mozos.n_nodes
     assert set(paper.class_counts()) == {-1, 1, 2, 3}
     rooms = mozos.labels == 1
@@ -259,7 +259,7 @@ def test_intel_lab_paper_classes(intel):
 
 @pytest.mark.parametrize("name", ["training_Fr52.png", "training_Fr101.png"])
 def test_freiburg_labelled_maps(name):
-    g = load_labelled_grid(_need(DATA / "ipa" / name), random_state=0)
+    g = load_labeled_grid(_need(DATA / "ipa" / name), random_state=0)
     assert {1, 3, 4} <= set(g.class_counts())
     assert g.scans.shape == (g.n_nodes, 180)
 

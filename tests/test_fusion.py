@@ -217,5 +217,5 @@ def test_fuser_warns_when_a_layer_learns_the_unlabelled_marker():
     b = make_office_building("loop", scale=0.3, random_state=1)
     X = NodeTable.from_graphs([a, b.with_labels(np.full(b.n_nodes, -1))])
     layered = MultiLayerGVGTransformer(n_layers=2).fit_transform(X)
-    with pytest.warns(UserWarning, match="LabelledOnlyClassifier"):
+    with pytest.warns(UserWarning, match="LabeledOnlyClassifier"):
         ConfidenceTreeFuser(LogisticRegression(max_iter=50)).fit(layered, X.labels)

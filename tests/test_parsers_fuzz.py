@@ -24,7 +24,7 @@ from PIL import Image
 from sklearn_gvgplace.datasets import (
     COLD_CATEGORIES,
     load_cold,
-    load_labelled_grid,
+    load_labeled_grid,
     read_carmen_log,
     read_cold_room_outlines,
     read_cold_topo_nodes,
@@ -625,18 +625,18 @@ def _labelled_pixels():
 def test_labelled_grid_corrupted_images(tmp_path, data, junk):
     path = tmp_path / "floor.png"
     path.write_bytes(junk)
-    expect_error(lambda: load_labelled_grid(path), path)
+    expect_error(lambda: load_labeled_grid(path), path)
     png = _png_bytes(_labelled_pixels())
     first, last = _idat_span(png)
     # Cut before the middle of the pixel data: the pixels cannot all decode.
     at = data.draw(st.integers(0, first + (last - first) // 2))
     path.write_bytes(png[:at])
-    expect_error(lambda: load_labelled_grid(path), path)
+    expect_error(lambda: load_labeled_grid(path), path)
     # Junk in the middle of the file: any outcome but a crash.
     at = data.draw(st.integers(0, len(png)))
     path.write_bytes(png[:at] + junk + png[at:])
     expect_error(
-        lambda: load_labelled_grid(path, random_state=0), path, must_fail=False
+        lambda: load_labeled_grid(path, random_state=0), path, must_fail=False
     )
 
 
@@ -658,19 +658,19 @@ def test_labelled_grid_checks(tmp_path):
     img[40, 40] = 82  # a stray value: occupied
     path = tmp_path / "floor.png"
     Image.fromarray(img).save(path)
-    g = load_labelled_grid(path, random_state=0)
+    g = load_labeled_grid(path, random_state=0)
     assert g.grid.occupied[40, 40] and g.grid.free[41, 40]
     assert sorted(g.class_counts()) == [1, 3, 4]
-    paper = load_labelled_grid(path, classes="paper", room_area_threshold=1.0)
+    paper = load_labeled_grid(path, classes="paper", room_area_threshold=1.0)
     assert set(paper.class_counts()) <= {-1, 2, 3} and 2 in paper.class_counts()
-    paper = load_labelled_grid(path, classes="paper", room_area_threshold=100.0)
+    paper = load_labeled_grid(path, classes="paper", room_area_threshold=100.0)
     assert set(paper.class_counts()) <= {-1, 1, 3} and 1 in paper.class_counts()
     with pytest.raises(ValueError, match="unknown label 'kitchen'"):
-        load_labelled_grid(path, codes={"room": 77, "kitchen": 90})
+        load_labeled_grid(path, codes={"room": 77, "kitchen": 90})
     with pytest.raises(ValueError, match="share a grey value"):
-        load_labelled_grid(path, codes={"room": 77, "corridor": 77})
+        load_labeled_grid(path, codes={"room": 77, "corridor": 77})
     with pytest.raises(ValueError, match="holds none of the grey values"):
-        load_labelled_grid(path, codes={"room": 12})
+        load_labeled_grid(path, codes={"room": 12})
     Image.fromarray(np.stack([img] * 3, axis=2)).save(path)
     with pytest.raises(ValueError, match=r"floor\.png.*mode 'RGB'"):
-        load_labelled_grid(path)
+        load_labeled_grid(path)

@@ -209,7 +209,7 @@ def test_logistic_regression_and_shared_objects(tmp_path, buildings):
     pipe = make_svm_pipeline().fit(X, y)
     loaded = _roundtrip(pipe, tmp_path)
     lab = loaded.named_steps["fuse"].estimators_[0]
-    # LabelledOnlyClassifier.classes_ is its estimator's classes_: still shared
+    # LabeledOnlyClassifier.classes_ is its estimator's classes_: still shared
     assert lab.classes_ is lab.estimator_.classes_
     feats = LaserScanFeatures().fit_transform(X.scans)
     lr = make_pipeline(StandardScaler(), LogisticRegression()).fit(feats, X.labels)

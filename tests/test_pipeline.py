@@ -10,8 +10,8 @@ from sklearn.model_selection import GridSearchCV, GroupKFold, cross_validate
 from sklearn_gvgplace import (
     LeaveManyOut,
     NodeTable,
-    labelled_accuracy,
-    labelled_accuracy_score,
+    labeled_accuracy,
+    labeled_accuracy_score,
     make_gvg_pipeline,
     transductive_cross_validate,
 )
@@ -35,7 +35,7 @@ def test_cross_validate_by_map(table):
         table.labels,
         groups=table.map_ids,
         cv=GroupKFold(n_splits=3),
-        scoring=labelled_accuracy,
+        scoring=labeled_accuracy,
     )
     assert scores["test_score"].shape == (3,)
     assert np.all((scores["test_score"] >= 0) & (scores["test_score"] <= 1))
@@ -46,7 +46,7 @@ def test_grid_search_over_lambda_and_layers(table):
     search = GridSearchCV(
         pipe,
         {"fuse__estimator__lambda_graph": [0.0, 1.0], "gvg__n_layers": [1, 2]},
-        scoring=labelled_accuracy,
+        scoring=labeled_accuracy,
         cv=GroupKFold(n_splits=3),
     )
     search.fit(table, table.labels, groups=table.map_ids)
@@ -59,7 +59,7 @@ def test_grid_search_over_lambda_and_layers(table):
     y = table.labels.copy()
     y[table.map_ids == 2] = -1
     score = search.best_estimator_.score(table, y)
-    expected = labelled_accuracy_score(y, search.best_estimator_.predict(table))
+    expected = labeled_accuracy_score(y, search.best_estimator_.predict(table))
     assert score == pytest.approx(expected)
 
 
@@ -71,7 +71,7 @@ def test_transductive_cross_validate_paper_protocol(table):
         table.labels,
         groups=table.map_ids,
         cv=LeaveManyOut(train_groups=[0]),
-        scoring=labelled_accuracy,
+        scoring=labeled_accuracy,
         return_estimator=True,
         return_indices=True,
     )
@@ -112,5 +112,5 @@ def test_leave_many_out():
 def test_labelled_accuracy_ignores_unlabelled_rows():
     y_true = np.array([1, 2, -1, -1, 3])
     y_pred = np.array([1, 2, 3, 3, 1])
-    assert labelled_accuracy_score(y_true, y_pred) == pytest.approx(2 / 3)
-    assert np.isnan(labelled_accuracy_score([-1, -1], [1, 2]))
+    assert labeled_accuracy_score(y_true, y_pred) == pytest.approx(2 / 3)
+    assert np.isnan(labeled_accuracy_score([-1, -1], [1, 2]))

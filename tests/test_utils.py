@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 from sklearn.linear_model import LogisticRegression
 
 from sklearn_gvgplace import ConfidenceTreeFuser, GraphRegularizedSAEClassifier
-from sklearn_gvgplace.baselines import LabelledOnlyClassifier
-from sklearn_gvgplace.metrics import labelled_accuracy_score, labelled_confusion_matrix
+from sklearn_gvgplace.baselines import LabeledOnlyClassifier
+from sklearn_gvgplace.metrics import labeled_accuracy_score, labeled_confusion_matrix
 from sklearn_gvgplace.utils import (
     check_graph,
     check_ranges,
@@ -42,12 +42,12 @@ def test_string_unlabelled_rows_mean_the_same_everywhere():
     X = np.vstack([rng.uniform(1, 3, (20, 8)), rng.uniform(6, 9, (20, 8))])
     y = np.repeat(["room", "corridor"], 20).astype(object)
     y[::4] = "-1"
-    assert labelled_accuracy_score(y, np.where(y == "-1", "room", y)) == 1.0
-    assert labelled_confusion_matrix(y, y).sum() == (y != "-1").sum()
+    assert labeled_accuracy_score(y, np.where(y == "-1", "room", y)) == 1.0
+    assert labeled_confusion_matrix(y, y).sum() == (y != "-1").sum()
     expected = ["corridor", "room"]
-    only = LabelledOnlyClassifier(LogisticRegression()).fit(X, y)
+    only = LabeledOnlyClassifier(LogisticRegression()).fit(X, y)
     assert only.classes_.tolist() == expected
-    fuser = ConfidenceTreeFuser(LabelledOnlyClassifier(LogisticRegression()))
+    fuser = ConfidenceTreeFuser(LabeledOnlyClassifier(LogisticRegression()))
     assert fuser.fit(X, y).classes_.tolist() == expected
     sae = GraphRegularizedSAEClassifier(
         hidden_layer_sizes=(8, 4),

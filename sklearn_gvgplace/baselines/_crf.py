@@ -125,7 +125,7 @@ class GraphCRFClassifier(ClassifierMixin, BaseEstimator):
 
     See Also
     --------
-    LabelledOnlyClassifier : The base estimator alone, on the labelled rows.
+    LabeledOnlyClassifier : The base estimator alone, on the labelled rows.
     LaserScanFeatures : The hand-engineered features of SPCoGVG.
 
     Notes

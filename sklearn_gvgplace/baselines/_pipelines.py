@@ -11,7 +11,7 @@ from ..multilayer import MultiLayerGVGTransformer
 from ..utils._sensor import DEFAULT_MAX_RANGE
 from ._crf import GraphCRFClassifier
 from ._features import LaserScanFeatures
-from ._labelled import LabelledOnlyClassifier
+from ._labeled_only import LabeledOnlyClassifier
 
 __all__ = ["make_adaboost_pipeline", "make_spcogvg_pipeline", "make_svm_pipeline"]
 
@@ -140,7 +140,7 @@ def make_svm_pipeline(
     """SVM-only baseline: SPCoGVG's calibrated SVM without the CRF.
 
     ``Pipeline([("gvg", MultiLayerGVGTransformer(n_layers=1)), ("fuse",
-    ConfidenceTreeFuser(LabelledOnlyClassifier(features -> scaling ->
+    ConfidenceTreeFuser(LabeledOnlyClassifier(features -> scaling ->
     CalibratedClassifierCV(SVC(), ensemble=False))))])``. The SVM sees only
     the labelled rows; the graph is not used.
 
@@ -180,7 +180,7 @@ def make_svm_pipeline(
     >>> sorted(pipe.classes_.tolist())
     [1, 2, 3]
     """
-    svm = LabelledOnlyClassifier(_calibrated_svm(max_range, C, gamma, random_state))
+    svm = LabeledOnlyClassifier(_calibrated_svm(max_range, C, gamma, random_state))
     return _wrap(svm, max_range=max_range, alpha=alpha, beta=beta, n_jobs=n_jobs)
 
 
@@ -197,7 +197,7 @@ def make_adaboost_pipeline(
     """AdaBoost baseline (Mozos et al. 2005) on the hand-engineered features.
 
     ``Pipeline([("gvg", MultiLayerGVGTransformer(n_layers=1)), ("fuse",
-    ConfidenceTreeFuser(LabelledOnlyClassifier(features ->
+    ConfidenceTreeFuser(LabeledOnlyClassifier(features ->
     AdaBoostClassifier(n_estimators))))])``: boosted decision stumps (SAMME,
     multi-class) on :class:`LaserScanFeatures`, trained on the labelled rows.
     Mozos et al. boost stumps on the same kind of features; their multi-class
@@ -238,7 +238,7 @@ def make_adaboost_pipeline(
     >>> pipe.fit(X, X.labels).predict(X).shape == (len(X),)
     True
     """
-    boost = LabelledOnlyClassifier(
+    boost = LabeledOnlyClassifier(
         Pipeline(
             [
                 ("features", LaserScanFeatures(max_range=max_range)),

@@ -1,5 +1,6 @@
 """Datasets: synthetic office buildings and loaders for real maps and laser logs."""
 
+from ..utils._deprecation import renamed_names_getattr
 from ._carmen import CarmenLog, assign_nearest_scans, read_carmen_log
 from ._cold import (
     COLD_CATEGORIES,
@@ -9,7 +10,7 @@ from ._cold import (
     read_cold_room_outlines,
     read_cold_topo_nodes,
 )
-from ._labelled_grid import LABELLED_GRID_CODES, MOZOS_CLASS_NAMES, load_labelled_grid
+from ._labeled_grid import LABELED_GRID_CODES, MOZOS_CLASS_NAMES, load_labeled_grid
 from ._ros import RosMap, read_ros_map, write_ros_map
 from ._synthetic._buildings import (
     ALL_BUILDING_STYLES,
@@ -25,14 +26,14 @@ __all__ = [
     "BUILDING_STYLES",
     "COLD_CATEGORIES",
     "COLD_PAPER_CLASSES",
-    "LABELLED_GRID_CODES",
+    "LABELED_GRID_CODES",
     "MOZOS_CLASS_NAMES",
     "CarmenLog",
     "RosMap",
     "assign_nearest_scans",
     "load_cold",
     "load_cold_sequences",
-    "load_labelled_grid",
+    "load_labeled_grid",
     "make_buildings",
     "make_office_building",
     "read_carmen_log",
@@ -41,3 +42,15 @@ __all__ = [
     "read_ros_map",
     "write_ros_map",
 ]
+
+# Renamed in 0.2.0 (one, American, spelling of the API); the old names
+# still resolve, with a FutureWarning, until 0.4.0.
+__getattr__ = renamed_names_getattr(
+    __name__,
+    {
+        "LABELLED_GRID_CODES": "LABELED_GRID_CODES",
+        "load_labelled_grid": "load_labeled_grid",
+    },
+    since="0.2.0",
+    removed="0.4.0",
+)

@@ -27,7 +27,7 @@ from sklearn.utils.validation import (
     validate_data,
 )
 
-from ..metrics import labelled_accuracy_score
+from ..metrics import labeled_accuracy_score
 from ..multilayer import Layer, LayeredGraph
 from ..utils import UNLABELED, labeled_mask, unlabeled_mask
 from ..utils._routing import call_with_graph, requests_graph
@@ -59,7 +59,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
 
     Rows with ``y == -1`` are unlabelled: they are passed to every layer's
     estimator as they are (a semi-supervised estimator uses them; wrap a
-    supervised one in :class:`~sklearn_gvgplace.baselines.LabelledOnlyClassifier`)
+    supervised one in :class:`~sklearn_gvgplace.baselines.LabeledOnlyClassifier`)
     and are left out of :meth:`score`.
 
     Parameters
@@ -85,13 +85,13 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
     >>> from sklearn.pipeline import Pipeline
     >>> from sklearn_gvgplace import (ConfidenceTreeFuser, MultiLayerGVGTransformer,
     ...                               NodeTable)
-    >>> from sklearn_gvgplace.baselines import LabelledOnlyClassifier
+    >>> from sklearn_gvgplace.baselines import LabeledOnlyClassifier
     >>> from sklearn.linear_model import LogisticRegression
     >>> from sklearn_gvgplace.datasets import make_office_building
     >>> X = NodeTable.from_graphs([make_office_building(scale=0.4, random_state=0)])
     >>> pipe = Pipeline([
     ...     ("gvg", MultiLayerGVGTransformer(n_layers=2)),
-    ...     ("fuse", ConfidenceTreeFuser(LabelledOnlyClassifier(
+    ...     ("fuse", ConfidenceTreeFuser(LabeledOnlyClassifier(
     ...         LogisticRegression(max_iter=500)))),
     ... ]).fit(X, X.labels)
     >>> pipe.predict(X).shape == (len(X),)
@@ -211,7 +211,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                     f"The estimator of layer {level} learnt the unlabelled marker "
                     f"{UNLABELED!r} as a class (its classes_ are "
                     f"{np.asarray(learnt).tolist()}): it is not semi-supervised. "
-                    "Wrap it in sklearn_gvgplace.baselines.LabelledOnlyClassifier "
+                    "Wrap it in sklearn_gvgplace.baselines.LabeledOnlyClassifier "
                     "to train it on the labelled rows only; its probabilities of "
                     f"{UNLABELED!r} are dropped here.",
                     UserWarning,
@@ -360,7 +360,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         -------
         score : float
         """
-        return labelled_accuracy_score(y, self.predict(X), sample_weight=sample_weight)
+        return labeled_accuracy_score(y, self.predict(X), sample_weight=sample_weight)
 
     # ------------------------------------------------------- metadata routing
     def get_metadata_routing(self):

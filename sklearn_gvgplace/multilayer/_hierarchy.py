@@ -6,10 +6,10 @@ from scipy.sparse.csgraph import connected_components
 
 from ..utils import symmetric_csr
 
-__all__ = ["coarsen_graph", "neighbour_lists"]
+__all__ = ["coarsen_graph", "neighbor_lists"]
 
 
-def neighbour_lists(n_nodes, edges):
+def neighbor_lists(n_nodes, edges):
     """CSR-style neighbour lists ``(indptr, indices)`` of an undirected graph."""
     edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
     adj = symmetric_csr(n_nodes, edges[:, 0], edges[:, 1])

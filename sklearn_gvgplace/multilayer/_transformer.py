@@ -13,7 +13,7 @@ from sklearn.utils.validation import check_is_fitted
 from .._graph import NodeTable
 from ..utils import symmetric_csr
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MISS
-from ._hierarchy import coarsen_graph, neighbour_lists
+from ._hierarchy import coarsen_graph, neighbor_lists
 from ._virtual_scan import fuse_virtual_scans
 
 __all__ = ["Layer", "LayeredGraph", "MultiLayerGVGTransformer", "graph_weights"]
@@ -473,7 +473,7 @@ class MultiLayerGVGTransformer(
             n = below["positions"].shape[0]
             kept, parent, next_edges = coarsen_graph(n, below["edges"])
             below["parent"] = parent
-            indptr, indices = neighbour_lists(n, below["edges"])
+            indptr, indices = neighbor_lists(n, below["edges"])
             virtual = fuse_virtual_scans(
                 below["positions"],
                 below["ranges"],

@@ -12,6 +12,7 @@ import numpy as np
 from numba import njit
 
 from ..raycast._traversal import _insert_ray, _ray_first_hit
+from ..utils._deprecation import renamed_parameter
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MAX, P_MIN, P_MISS
 
 __all__ = ["fuse_virtual_scans"]
@@ -23,7 +24,7 @@ def _fuse_nodes(
     ranges,
     angles,
     free_on_no_return,
-    centres,
+    centers,
     indptr,
     indices,
     resolution,
@@ -35,7 +36,7 @@ def _fuse_nodes(
     virtual_angles,
     out,
 ):
-    """Virtual scans of the nodes ``centres``; ``out`` (len(centres), k) in metres.
+    """Virtual scans of the nodes ``centers``; ``out`` (len(centers), k) in metres.
 
     The local grid of node i covers the bounding box of its own and its
     neighbours' positions and return points (plus two cells), capped at
@@ -49,8 +50,8 @@ def _fuse_nodes(
     side = int(math.ceil(2.0 * max_range / resolution)) + 5
     buffer = np.empty(side * side, dtype=np.float32)
     t_virtual = max_range / resolution
-    for row in range(centres.shape[0]):
-        i = centres[row]
+    for row in range(centers.shape[0]):
+        i = centers[row]
         cx = positions[i, 0]
         cy = positions[i, 1]
         xmin = cx
@@ -117,11 +118,12 @@ def _logit(p):
     return math.log(p / (1.0 - p))
 
 
+@renamed_parameter("centres", "centers", since="0.2.0", removed="0.4.0")
 def fuse_virtual_scans(
     positions,
     ranges,
     angles,
-    centres,
+    centers,
     indptr,
     indices,
     *,
@@ -134,7 +136,7 @@ def fuse_virtual_scans(
     p_min=P_MIN,
     p_max=P_MAX,
 ):
-    """Virtual 360-degree scans of ``centres`` fused from their neighbourhoods.
+    """Virtual 360-degree scans of ``centers`` fused from their neighbourhoods.
 
     Parameters
     ----------
@@ -145,7 +147,7 @@ def fuse_virtual_scans(
         without return.
     angles : ndarray of shape (n, k)
         Absolute beam angles in radians.
-    centres : ndarray of shape (m,)
+    centers : ndarray of shape (m,)
         Nodes to compute a virtual scan for.
     indptr, indices : ndarray
         Neighbour lists (CSR) of the layer's graph: node i's neighbours are
@@ -171,16 +173,16 @@ def fuse_virtual_scans(
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     ranges = np.ascontiguousarray(ranges, dtype=np.float64)
     angles = np.ascontiguousarray(np.broadcast_to(angles, ranges.shape), np.float64)
-    centres = np.ascontiguousarray(centres, dtype=np.int64)
+    centers = np.ascontiguousarray(centers, dtype=np.int64)
     virtual_angles = 2.0 * np.pi * np.arange(n_virtual_beams) / n_virtual_beams
-    out = np.empty((centres.size, n_virtual_beams), dtype=np.float64)
-    if centres.size:
+    out = np.empty((centers.size, n_virtual_beams), dtype=np.float64)
+    if centers.size:
         _fuse_nodes(
             positions,
             ranges,
             angles,
             bool(free_on_no_return),
-            centres,
+            centers,
             np.ascontiguousarray(indptr, dtype=np.int64),
             np.ascontiguousarray(indices, dtype=np.int64),
             float(resolution),

@@ -15,13 +15,13 @@ from ._grid_geometry import clear_specks_under, component_areas
 from ._scans import scanned_place_graph
 
 __all__ = [
-    "LABELLED_GRID_CODES",
+    "LABELED_GRID_CODES",
     "MOZOS_CLASS_NAMES",
-    "load_labelled_grid",
+    "load_labeled_grid",
 ]
 
 #: Grey values of the ipa_room_segmentation training maps.
-LABELLED_GRID_CODES = {"room": 77, "corridor": 115, "doorway": 179}
+LABELED_GRID_CODES = {"room": 77, "corridor": 115, "doorway": 179}
 
 #: Classes of ``classes="mozos"`` (room and corridor keep the paper's codes).
 MOZOS_CLASS_NAMES = {1: "room", 3: "corridor", 4: "doorway"}
@@ -33,13 +33,13 @@ _PAPER_NAMES = {1: "room", 2: "group space", 3: "corridor"}
 def _check_codes(codes):
     if not isinstance(codes, dict) or not codes:
         raise ValueError(
-            "load_labelled_grid: codes must be a non-empty dict from 'room', "
+            "load_labeled_grid: codes must be a non-empty dict from 'room', "
             f"'corridor', 'doorway' to grey values, got {_io.safe_repr(codes)}."
         )
     unknown = [k for k in codes if k not in _MOZOS_CODE]
     if unknown:
         raise ValueError(
-            f"load_labelled_grid: unknown label {unknown[0]!r} in codes; the labels "
+            f"load_labeled_grid: unknown label {unknown[0]!r} in codes; the labels "
             f"are {sorted(_MOZOS_CODE)}."
         )
     for key, value in codes.items():
@@ -49,13 +49,13 @@ def _check_codes(codes):
             or not 1 <= value <= 255
         ):
             raise ValueError(
-                f"load_labelled_grid: codes[{key!r}] must be a grey value in "
+                f"load_labeled_grid: codes[{key!r}] must be a grey value in "
                 f"1..255 (0 is wall), got {_io.safe_repr(value)}."
             )
     values = list(codes.values())
     if len(set(values)) != len(values):
         raise ValueError(
-            f"load_labelled_grid: two labels share a grey value in codes={codes}."
+            f"load_labeled_grid: two labels share a grey value in codes={codes}."
         )
     return {k: int(v) for k, v in codes.items()}
 
@@ -68,10 +68,10 @@ def _furnished_free_cells(occupancy_png, shape, free_threshold, label_path):
         or not 1 <= free_threshold <= 255
     ):
         raise ValueError(
-            "load_labelled_grid: free_threshold must be a grey value in 1..255, "
+            "load_labeled_grid: free_threshold must be a grey value in 1..255, "
             f"got {_io.safe_repr(free_threshold)}."
         )
-    occ_path = _io.as_path(occupancy_png, "load_labelled_grid: occupancy_png")
+    occ_path = _io.as_path(occupancy_png, "load_labeled_grid: occupancy_png")
     grey, _ = _io.read_image(occ_path, what="occupancy map")
     if grey.shape != shape:
         raise _io.fail(
@@ -89,7 +89,7 @@ def _furnished_free_cells(occupancy_png, shape, free_threshold, label_path):
     return free
 
 
-def load_labelled_grid(
+def load_labeled_grid(
     png_path,
     resolution=0.05,
     *,
@@ -131,7 +131,7 @@ def load_labelled_grid(
         World position of the lower-left corner of the map.
     codes : dict, default=None
         Grey value of each label: keys among ``"room"``, ``"corridor"``,
-        ``"doorway"``; None means :data:`LABELLED_GRID_CODES`. Any other key
+        ``"doorway"``; None means :data:`LABELED_GRID_CODES`. Any other key
         is a ValueError.
     classes : {"mozos", "paper"}, default="mozos"
         ``"mozos"``: the three classes of Mozos et al., 1 room, 3 corridor,
@@ -201,29 +201,29 @@ def load_labelled_grid(
     >>> import tempfile, pathlib
     >>> import numpy as np
     >>> from PIL import Image
-    >>> from sklearn_gvgplace.datasets import load_labelled_grid
+    >>> from sklearn_gvgplace.datasets import load_labeled_grid
     >>> img = np.zeros((70, 120), dtype=np.uint8)
     >>> img[5:25, 5:115] = 115          # a 5.5 m x 1 m corridor
     >>> img[35:65, 30:90] = 77          # a 3 m x 1.5 m room below it
     >>> img[25:35, 55:65] = 179         # its door
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "floor.png"
     >>> Image.fromarray(img).save(path)
-    >>> g = load_labelled_grid(path, random_state=0)
+    >>> g = load_labeled_grid(path, random_state=0)
     >>> sorted(g.class_counts())
     [1, 3, 4]
     >>> g.scans.shape[1], g.class_names[4]
     (180, 'doorway')
-    >>> load_labelled_grid(path, codes={"office": 77})
+    >>> load_labeled_grid(path, codes={"office": 77})
     Traceback (most recent call last):
     ...
-    ValueError: load_labelled_grid: unknown label 'office' in codes; ...
+    ValueError: load_labeled_grid: unknown label 'office' in codes; ...
     """
     from ..gvg import extract_gvg
 
-    codes = _check_codes(LABELLED_GRID_CODES if codes is None else codes)
+    codes = _check_codes(LABELED_GRID_CODES if codes is None else codes)
     if classes not in ("mozos", "paper"):
         raise ValueError(
-            f"load_labelled_grid: classes must be 'mozos' or 'paper', got {classes!r}."
+            f"load_labeled_grid: classes must be 'mozos' or 'paper', got {classes!r}."
         )
     if (
         isinstance(room_area_threshold, bool)
@@ -232,10 +232,10 @@ def load_labelled_grid(
         or room_area_threshold < 0
     ):
         raise ValueError(
-            "load_labelled_grid: room_area_threshold must be a number >= 0 (m^2), "
+            "load_labeled_grid: room_area_threshold must be a number >= 0 (m^2), "
             f"got {room_area_threshold!r}."
         )
-    path = _io.as_path(png_path, "load_labelled_grid: png_path")
+    path = _io.as_path(png_path, "load_labeled_grid: png_path")
     stem_of = path if occupancy_png is None else occupancy_png
     name = Path(stem_of).stem if name is None else str(name)
     pixels, _ = _io.read_image(

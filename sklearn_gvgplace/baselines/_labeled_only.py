@@ -10,7 +10,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..utils import labeled_mask
 
-__all__ = ["LabelledOnlyClassifier"]
+__all__ = ["LabeledOnlyClassifier"]
 
 
 def _estimator_has(attr):
@@ -22,7 +22,7 @@ def _estimator_has(attr):
     return check
 
 
-class LabelledOnlyClassifier(ClassifierMixin, BaseEstimator):
+class LabeledOnlyClassifier(ClassifierMixin, BaseEstimator):
     """Fit a classifier on the labelled rows only (``y != -1``).
 
     Lets a purely supervised classifier sit where the package expects a
@@ -59,10 +59,10 @@ class LabelledOnlyClassifier(ClassifierMixin, BaseEstimator):
     --------
     >>> import numpy as np
     >>> from sklearn.ensemble import AdaBoostClassifier
-    >>> from sklearn_gvgplace.baselines import LabelledOnlyClassifier
+    >>> from sklearn_gvgplace.baselines import LabeledOnlyClassifier
     >>> X = np.array([[0.0], [0.1], [1.0], [1.1], [5.0], [6.0]])
     >>> y = np.array([0, 0, 1, 1, -1, -1])          # two unlabelled rows
-    >>> clf = LabelledOnlyClassifier(AdaBoostClassifier(random_state=0))
+    >>> clf = LabeledOnlyClassifier(AdaBoostClassifier(random_state=0))
     >>> clf.fit(X, y).classes_
     array([0, 1])
     >>> clf.predict([[0.05], [1.05]])
@@ -87,7 +87,7 @@ class LabelledOnlyClassifier(ClassifierMixin, BaseEstimator):
 
         Returns
         -------
-        self : LabelledOnlyClassifier
+        self : LabeledOnlyClassifier
             The fitted estimator.
         """
         X, y = validate_data(

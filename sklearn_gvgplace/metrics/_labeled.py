@@ -5,7 +5,7 @@ from sklearn.metrics import accuracy_score, confusion_matrix, make_scorer
 
 from ..utils import labeled_mask
 
-__all__ = ["labelled_accuracy", "labelled_accuracy_score", "labelled_confusion_matrix"]
+__all__ = ["labeled_accuracy", "labeled_accuracy_score", "labeled_confusion_matrix"]
 
 
 def _labelled(y_true, y_pred, sample_weight):
@@ -21,7 +21,7 @@ def _labelled(y_true, y_pred, sample_weight):
     return y_true[keep], y_pred[keep], sample_weight
 
 
-def labelled_accuracy_score(y_true, y_pred, *, sample_weight=None):
+def labeled_accuracy_score(y_true, y_pred, *, sample_weight=None):
     """Accuracy over the rows whose true label is not -1.
 
     Semi-supervised data mark unlabelled rows with -1 (scikit-learn's
@@ -42,8 +42,8 @@ def labelled_accuracy_score(y_true, y_pred, *, sample_weight=None):
 
     Examples
     --------
-    >>> from sklearn_gvgplace.metrics import labelled_accuracy_score
-    >>> labelled_accuracy_score([1, 2, -1, -1], [1, 3, 1, 2])
+    >>> from sklearn_gvgplace.metrics import labeled_accuracy_score
+    >>> labeled_accuracy_score([1, 2, -1, -1], [1, 3, 1, 2])
     0.5
     """
     y_true, y_pred, sample_weight = _labelled(y_true, y_pred, sample_weight)
@@ -52,13 +52,13 @@ def labelled_accuracy_score(y_true, y_pred, *, sample_weight=None):
     return float(accuracy_score(y_true, y_pred, sample_weight=sample_weight))
 
 
-def labelled_confusion_matrix(y_true, y_pred, *, labels=None, sample_weight=None):
+def labeled_confusion_matrix(y_true, y_pred, *, labels=None, sample_weight=None):
     """Confusion matrix over the rows whose true label is not -1.
 
     Examples
     --------
-    >>> from sklearn_gvgplace.metrics import labelled_confusion_matrix
-    >>> labelled_confusion_matrix([1, 2, -1], [1, 1, 2], labels=[1, 2]).tolist()
+    >>> from sklearn_gvgplace.metrics import labeled_confusion_matrix
+    >>> labeled_confusion_matrix([1, 2, -1], [1, 1, 2], labels=[1, 2]).tolist()
     [[1, 0], [1, 0]]
     """
     y_true, y_pred, sample_weight = _labelled(y_true, y_pred, sample_weight)
@@ -66,4 +66,4 @@ def labelled_confusion_matrix(y_true, y_pred, *, labels=None, sample_weight=None
 
 
 #: Scorer for ``cross_validate`` / ``GridSearchCV``: accuracy on labelled rows.
-labelled_accuracy = make_scorer(labelled_accuracy_score)
+labeled_accuracy = make_scorer(labeled_accuracy_score)
