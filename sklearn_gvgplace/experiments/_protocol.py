@@ -3,13 +3,14 @@
 import time
 
 import numpy as np
-from sklearn.base import clone
 
 from .._graph import NodeTable
 from ..fusion import ConfidenceTreeFuser
 from ..metrics import labelled_accuracy_score
+from ..model_selection import transductive_cross_validate
 from ..multilayer import LayeredGraph, MultiLayerGVGTransformer
 from ..neural_network import GraphRegularizedSAEClassifier
+from ..utils import labeled_mask
 
 __all__ = ["default_baselines", "run_paper_protocol"]
 
@@ -59,6 +60,47 @@ def _progress(total, enabled, desc):
     from tqdm.auto import tqdm
 
     return tqdm(total=total, desc=desc, leave=False)
+
+
+def _layers(lam, n_layers):
+    """Predictions of a multi-layer fuser: each layer's own, then the fused one."""
+
+    def predict(fuser, layered):
+        out = {
+            f"L{level + 1} lambda={lam:g}": fuser.predict_layer(layered, level)
+            for level in range(n_layers)
+        }
+        out[f"fused lambda={lam:g}"] = fuser.predict(layered)
+        return out
+
+    return predict
+
+
+def _fused(name):
+    """Prediction of a one-layer fuser (a baseline), under its name."""
+
+    def predict(fuser, layered):
+        return {name: fuser.predict(layered)}
+
+    return predict
+
+
+def _scorer_per_map(predict, map_ids, n_maps):
+    """A scorer giving the labelled accuracy of each prediction on each map.
+
+    Its keys are ``"<map index>|<prediction key>"``; a map whose rows are all
+    unlabelled in ``y`` (a training map) scores NaN.
+    """
+
+    def score(fuser, layered, y):
+        out = {}
+        for key, pred in predict(fuser, layered).items():
+            for m in range(n_maps):
+                rows = map_ids == m
+                out[f"{m}|{key}"] = labelled_accuracy_score(y[rows], pred[rows])
+        return out
+
+    return score
 
 
 def run_paper_protocol(
@@ -130,45 +172,67 @@ def run_paper_protocol(
     timings["transform"] = time.perf_counter() - start
     bottom = LayeredGraph(layered.layers[:1], layered.map_ids)
 
-    n_steps = len(train_sets) * (len(lambdas) + len(baselines))
-    bar = _progress(n_steps, progress, "paper protocol")
-    runs = []
+    # One split per run: its training maps' rows, and every other row.
+    splits = []
     for train in train_sets:
-        y_fit = np.where(np.isin(map_ids, train), y_true, -1)
-        predictions = {}
-        fit_times = {}
-        for lam in lambdas:
-            sae = GraphRegularizedSAEClassifier(
-                lambda_graph=lam, random_state=random_state, **classifier_params
-            )
-            start = time.perf_counter()
-            fuser = ConfidenceTreeFuser(sae).fit(layered, y_fit)
-            fit_times[f"lambda={lam:g}"] = time.perf_counter() - start
-            for level in range(n_layers):
-                predictions[f"L{level + 1} lambda={lam:g}"] = fuser.predict_layer(
-                    layered, level
+        labelled = np.isin(map_ids, train)
+        splits.append((np.flatnonzero(labelled), np.flatnonzero(~labelled)))
+    # Per method: the fuser, the layers it sees, its fit-time key, its predictions.
+    methods = [
+        (
+            ConfidenceTreeFuser(
+                GraphRegularizedSAEClassifier(
+                    lambda_graph=lam, random_state=random_state, **classifier_params
                 )
-            predictions[f"fused lambda={lam:g}"] = fuser.predict(layered)
-            if bar is not None:
-                bar.update()
-        for name, base in baselines.items():
-            start = time.perf_counter()
-            fuser = ConfidenceTreeFuser(clone(base)).fit(bottom, y_fit)
-            predictions[name] = fuser.predict(bottom)
-            fit_times[name] = time.perf_counter() - start
-            if bar is not None:
-                bar.update()
+            ),
+            layered,
+            f"lambda={lam:g}",
+            _layers(lam, n_layers),
+        )
+        for lam in lambdas
+    ]
+    methods += [
+        (ConfidenceTreeFuser(base), bottom, name, _fused(name))
+        for name, base in baselines.items()
+    ]
+
+    bar = _progress(len(splits) * len(methods), progress, "paper protocol")
+    fit_times = [{} for _ in splits]
+    predictions = [{} for _ in splits]
+    scores = [{} for _ in splits]
+    for fuser, X_fit, key, predict in methods:
+        cv = transductive_cross_validate(
+            fuser,
+            X_fit,
+            y_true,
+            cv=splits,
+            scoring=_scorer_per_map(predict, map_ids, len(graphs)),
+            score_on="all",
+            return_estimator=True,
+            error_score="raise",
+        )
+        for k, fitted in enumerate(cv["estimator"]):
+            fit_times[k][key] = float(cv["fit_time"][k])
+            predictions[k].update(predict(fitted, X_fit))
+            scores[k].update({name: values[k] for name, values in cv.items()})
+        if bar is not None:
+            bar.update(len(splits))
+    if bar is not None:
+        bar.close()
+
+    runs = []
+    for k, train in enumerate(train_sets):
         rows = []
         for m in range(len(graphs)):
             if m in train:
                 continue
-            rows_m = map_ids == m
-            row = {"map": names[m], "n_labelled": int((y_true[rows_m] != -1).sum())}
-            for key, pred in predictions.items():
-                row[key] = labelled_accuracy_score(y_true[rows_m], pred[rows_m])
+            n_labelled = int(labeled_mask(y_true[map_ids == m]).sum())
+            row = {"map": names[m], "n_labelled": n_labelled}
+            for key in predictions[k]:
+                row[key] = float(scores[k][f"test_{m}|{key}"])
             rows.append(row)
         average = {
-            key: float(np.nanmean([r[key] for r in rows])) for key in predictions
+            key: float(np.nanmean([r[key] for r in rows])) for key in predictions[k]
         }
         runs.append(
             {
@@ -176,12 +240,10 @@ def run_paper_protocol(
                 "train_maps": [names[t] for t in train],
                 "rows": rows,
                 "average": average,
-                "fit_times": fit_times,
-                "predictions": {k: v.tolist() for k, v in predictions.items()},
+                "fit_times": fit_times[k],
+                "predictions": {key: v.tolist() for key, v in predictions[k].items()},
             }
         )
-    if bar is not None:
-        bar.close()
     return {
         "maps": names,
         "labels": y_true.tolist(),

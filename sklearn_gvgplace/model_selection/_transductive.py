@@ -1,33 +1,74 @@
 """Transductive cross-validation: the test maps take part in training, unlabelled."""
 
 import time
+import traceback
+import warnings
+from collections import Counter
 from numbers import Real
 
 import numpy as np
 from joblib import Parallel, delayed
 from sklearn.base import clone, is_classifier
+from sklearn.exceptions import FitFailedWarning
 from sklearn.metrics import check_scoring
 from sklearn.model_selection import check_cv
 from sklearn.utils import _safe_indexing
 
+from ..utils import UNLABELED
+
 __all__ = ["transductive_cross_validate"]
 
-UNLABELLED = -1
 
-
-def _scorers(estimator, scoring):
+def _scorer(estimator, scoring):
+    """One callable giving a dict of scores, and the names it gives (None: unknown)."""
     if scoring is None or isinstance(scoring, str) or callable(scoring):
-        return {"score": check_scoring(estimator, scoring=scoring)}, True
+        single = check_scoring(estimator, scoring=scoring)
+
+        def score(est, X, y):
+            value = single(est, X, y)
+            # A callable may return a dict of scores, as in cross_validate.
+            return value if isinstance(value, dict) else {"score": value}
+
+        return score, None
     if isinstance(scoring, list | tuple | set):
-        return {name: check_scoring(estimator, scoring=name) for name in scoring}, False
-    if isinstance(scoring, dict):
-        return {
+        scorers = {name: check_scoring(estimator, scoring=name) for name in scoring}
+    elif isinstance(scoring, dict):
+        scorers = {
             name: check_scoring(estimator, scoring=s) for name, s in scoring.items()
-        }, False
-    raise ValueError(
-        "scoring must be None, a string, a callable, a list or a dict; got "
-        f"{scoring!r}."
-    )
+        }
+    else:
+        raise ValueError(
+            "scoring must be None, a string, a callable, a list or a dict; got "
+            f"{scoring!r}."
+        )
+
+    def score(est, X, y):
+        return {name: s(est, X, y) for name, s in scorers.items()}
+
+    return score, list(scorers)
+
+
+def _hide_labels(y, rows):
+    """A copy of ``y`` whose ``rows`` carry the unlabelled marker of its dtype."""
+    kind = y.dtype.kind
+    if kind in "US":
+        # Widen the strings so that "-1" is not cut to "-".
+        marker = str(UNLABELED) if kind == "U" else str(UNLABELED).encode()
+        out = y.astype(np.result_type(y.dtype, np.asarray(marker).dtype))
+    elif kind in "bu":
+        marker = UNLABELED
+        out = y.astype(np.promote_types(y.dtype, np.int8))
+    else:
+        marker = UNLABELED
+        out = y.copy()
+    out[rows] = marker
+    return out
+
+
+def _outside(rows, n):
+    mask = np.ones(n, dtype=bool)
+    mask[rows] = False
+    return mask
 
 
 def _fit_and_score(
@@ -36,42 +77,71 @@ def _fit_and_score(
     y,
     train,
     test,
-    scorers,
+    scorer,
     params,
     return_train_score,
-    return_estimator,
+    score_on,
     error_score,
 ):
-    y_fit = np.array(y, copy=True)
-    hidden = np.ones(y_fit.shape[0], dtype=bool)
-    hidden[train] = False
-    y_fit[hidden] = UNLABELLED
-    result = {}
+    n = y.shape[0]
+    result = {"estimator": estimator, "fit_error": None, "train": None}
     start = time.perf_counter()
     try:
-        estimator.fit(X, y_fit, **params)
+        estimator.fit(X, _hide_labels(y, _outside(train, n)), **params)
     except Exception:
         if error_score == "raise":
             raise
         result["fit_time"] = time.perf_counter() - start
         result["score_time"] = 0.0
-        result["test"] = {name: error_score for name in scorers}
-        if return_train_score:
-            result["train"] = {name: error_score for name in scorers}
-        result["estimator"] = estimator
+        result["test"] = None
+        result["fit_error"] = traceback.format_exc()
         return result
     result["fit_time"] = time.perf_counter() - start
+
+    def score(rows):
+        if score_on == "all":
+            # The predictions on every row, scored on `rows` only.
+            return scorer(estimator, X, _hide_labels(y, _outside(rows, n)))
+        return scorer(estimator, _safe_indexing(X, rows), y[rows])
+
     start = time.perf_counter()
-    X_test, y_test = _safe_indexing(X, test), np.asarray(y)[test]
-    result["test"] = {name: s(estimator, X_test, y_test) for name, s in scorers.items()}
+    result["test"] = score(test)
     result["score_time"] = time.perf_counter() - start
     if return_train_score:
-        X_train, y_train = _safe_indexing(X, train), np.asarray(y)[train]
-        result["train"] = {
-            name: s(estimator, X_train, y_train) for name, s in scorers.items()
-        }
-    result["estimator"] = estimator
+        result["train"] = score(train)
     return result
+
+
+def _warn_fit_failures(results, error_score):
+    failed = [r["fit_error"] for r in results if r["fit_error"] is not None]
+    if not failed:
+        return
+    details = "\n".join(
+        f"{'-' * 80}\n{count} fits failed with the following error:\n{error}"
+        for error, count in Counter(failed).items()
+    )
+    warnings.warn(
+        f"\n{len(failed)} fits failed out of a total of {len(results)}.\n"
+        f"The score on these train-test partitions will be set to {error_score}.\n"
+        "If these failures are not expected, you can try to debug them by "
+        "setting error_score='raise'.\n\nBelow are more details about the "
+        f"failures:\n{details}",
+        FitFailedWarning,
+        stacklevel=3,
+    )
+
+
+def _score_arrays(results, which, names, error_score):
+    """``{name: array over the splits}``; a failed split scores ``error_score``."""
+    if names is None:
+        done = [r[which] for r in results if r[which] is not None]
+        names = list(done[0]) if done else ["score"]
+    return {
+        name: np.array(
+            [error_score if r[which] is None else r[which][name] for r in results]
+        )
+        for name in names
+    }
 
 
 def transductive_cross_validate(
@@ -84,6 +154,7 @@ def transductive_cross_validate(
     scoring=None,
     params=None,
     n_jobs=None,
+    score_on="test",
     return_train_score=False,
     return_estimator=False,
     return_indices=False,
@@ -93,35 +164,46 @@ def transductive_cross_validate(
 
     For each split, the estimator is fitted on **all** rows of ``X``; only the
     training rows keep their labels, every other row is given as unlabelled
-    (-1). This is the paper's set-up: the test maps take part in training,
-    unlabelled. The test rows are then scored. The result has the form of
+    (:data:`~sklearn_gvgplace.utils.UNLABELED`). This is the paper's set-up:
+    the test maps take part in training, unlabelled. The test rows are then
+    scored. The result has the form of
     :func:`sklearn.model_selection.cross_validate`.
 
     Parameters
     ----------
     estimator : estimator
         A semi-supervised estimator (it must accept -1 labels in ``fit``).
-    X : NodeTable or array-like of shape (n_samples, ...)
-        Rows; indexed with :func:`sklearn.utils._safe_indexing` for scoring.
+    X : NodeTable, LayeredGraph or array-like of shape (n_samples, ...)
+        Rows; indexed with :func:`sklearn.utils._safe_indexing` for scoring
+        when ``score_on="test"``.
     y : array-like of shape (n_samples,)
-        Labels, -1 for rows that are unlabelled anyway.
+        Labels, -1 for rows that are unlabelled anyway ("-1" for strings).
     groups : array-like of shape (n_samples,), default=None
         Group of each row (the maps: ``X.map_ids``), for group splitters.
     cv : int, cross-validation generator or iterable, default=None
         As in ``cross_validate``; e.g. ``LeaveManyOut()`` for the paper's
         protocol or ``GroupKFold``.
     scoring : str, callable, list, tuple or dict, default=None
-        As in ``cross_validate``. Use
+        As in ``cross_validate`` (a callable may return a dict of scores). Use
         :data:`~sklearn_gvgplace.metrics.labelled_accuracy` so that rows
         unlabelled in ``y`` are not counted.
     params : dict, default=None
         Passed to ``fit``.
     n_jobs : int, default=None
         Splits run in parallel with joblib.
+    score_on : {"test", "all"}, default="test"
+        ``"test"``: the scorers get the test rows, ``X[test]`` and ``y[test]``,
+        as in ``cross_validate``. ``"all"``: they get the whole ``X`` and ``y``
+        with every row outside the test rows unlabelled, so that the
+        estimator's predictions on the graph it was fitted on are scored on
+        the test rows by a scorer that skips unlabelled rows; for an ``X``
+        that cannot be indexed by row (a LayeredGraph).
     return_train_score, return_estimator, return_indices : bool, default=False
         As in ``cross_validate``.
     error_score : "raise" or float, default=np.nan
-        Score given to a split whose fit fails.
+        Score given to a split whose fit fails, with a
+        :class:`~sklearn.exceptions.FitFailedWarning`; ``"raise"`` raises
+        the fit's error.
 
     Returns
     -------
@@ -147,10 +229,14 @@ def transductive_cross_validate(
     """
     y = np.asarray(y)
     if not (error_score == "raise" or isinstance(error_score, Real)):
-        raise ValueError("error_score must be 'raise' or a number.")
+        raise ValueError(
+            f"error_score must be 'raise' or a number; got {error_score!r}."
+        )
+    if score_on not in ("test", "all"):
+        raise ValueError(f"score_on must be 'test' or 'all'; got {score_on!r}.")
     cv = check_cv(cv, y, classifier=is_classifier(estimator))
     splits = list(cv.split(X, y, groups))
-    scorers, single = _scorers(estimator, scoring)
+    scorer, names = _scorer(estimator, scoring)
     results = Parallel(n_jobs=n_jobs)(
         delayed(_fit_and_score)(
             clone(estimator),
@@ -158,23 +244,25 @@ def transductive_cross_validate(
             y,
             train,
             test,
-            scorers,
+            scorer,
             params or {},
             return_train_score,
-            return_estimator,
+            score_on,
             error_score,
         )
         for train, test in splits
     )
+    _warn_fit_failures(results, error_score)
     out = {
         "fit_time": np.array([r["fit_time"] for r in results]),
         "score_time": np.array([r["score_time"] for r in results]),
     }
-    for name in scorers:
-        key = "score" if single else name
-        out[f"test_{key}"] = np.array([r["test"][name] for r in results])
-        if return_train_score:
-            out[f"train_{key}"] = np.array([r["train"][name] for r in results])
+    for name, values in _score_arrays(results, "test", names, error_score).items():
+        out[f"test_{name}"] = values
+    if return_train_score:
+        train_scores = _score_arrays(results, "train", names, error_score)
+        for name, values in train_scores.items():
+            out[f"train_{name}"] = values
     if return_estimator:
         out["estimator"] = [r["estimator"] for r in results]
     if return_indices:
