@@ -160,17 +160,14 @@ def _cmd_demo(args):
 
 
 def _cmd_experiment(args):
-    from .datasets import load_cold_sequences, load_labelled_grid
+    from .datasets import load_cold_sequences, load_labelled_grid, paper_train_maps
 
     started = time.perf_counter()
     out = _prepare_out(args.out, args.force)
     data_dir = Path(args.data_dir)
     if args.dataset == "cold":
         graphs = load_cold_sequences(data_dir, graph=args.graph, random_state=args.seed)
-        names = [g.name for g in graphs]
-        fr = [n for n in names if n.startswith("Freiburg")]
-        sa = [n for n in names if n.startswith("Saar")]
-        train_maps = [fr, sa] if fr and sa else [[n] for n in names[:2]]
+        other_maps = [[g.name] for g in graphs[:2]]
     else:
         files = sorted(data_dir.glob("*.png"))
         if not files:
@@ -179,8 +176,15 @@ def _cmd_experiment(args):
             load_labelled_grid(f, classes=args.classes, random_state=args.seed)
             for f in files
         ]
-        intel = [g.name for g in graphs if "intel" in g.name.lower()]
-        train_maps = [intel] if intel else [[graphs[0].name]]
+        other_maps = [[graphs[0].name]]
+    try:
+        train_maps = paper_train_maps(
+            [g.name for g in graphs], "cold" if args.dataset == "cold" else "ipa"
+        )
+    except ValueError as exc:
+        # Other maps than the paper's: train on the first ones, and say so.
+        _log(args, f"{exc} Training on {other_maps} instead.")
+        train_maps = other_maps
     _log(args, "maps: " + ", ".join(f"{g.name} ({g.n_nodes})" for g in graphs))
     classifier = _classifier_params(args)
     from .experiments import run_paper_protocol
@@ -207,38 +211,28 @@ def _cmd_experiment(args):
 
 
 def _cmd_benchmark(args):
-    from .experiments import (
-        PROTOCOL_NAMES,
-        format_protocol_tables,
-        load_real_maps,
-        make_protocols,
-        make_synthetic_training_set,
-        protocol_estimators,
-        run_protocols,
-        save_worst_map_figures,
-        summarize_protocols,
-    )
+    from . import experiments as ex
 
     started = time.perf_counter()
     out = _prepare_out(args.out, args.force)
     data_dir = Path(args.data_dir)
     if not data_dir.is_dir():
         raise SystemExit(f"gvgplace: --data-dir {data_dir} is not a folder.")
-    maps = load_real_maps(data_dir, random_state=args.seed)
+    maps = ex.load_real_maps(data_dir, random_state=args.seed)
     if not maps:
         raise SystemExit(
             f"gvgplace: no COLD or ipa map under {data_dir} (expected cold/ and ipa/)."
         )
-    protocols = make_protocols(maps, protocols=args.protocols or PROTOCOL_NAMES)
+    protocols = ex.make_protocols(maps, protocols=args.protocols or ex.PROTOCOL_NAMES)
     n_synthetic = 2 if args.quick and args.synthetic is None else args.synthetic
-    synthetic = make_synthetic_training_set(n_synthetic, random_state=args.seed)
+    synthetic = ex.make_synthetic_training_set(n_synthetic, random_state=args.seed)
     _log(
         args,
         f"{len(maps)} real maps, {len(synthetic)} synthetic buildings; protocols: "
         + ", ".join(p.name for p in protocols),
     )
-    estimators = protocol_estimators(args.estimators, random_state=args.seed)
-    results = run_protocols(
+    estimators = ex.protocol_estimators(args.estimators, random_state=args.seed)
+    results = ex.run_protocols(
         estimators,
         protocols,
         maps,
@@ -246,8 +240,8 @@ def _cmd_benchmark(args):
         transductive=not args.inductive,
         progress=not args.quiet,
     )
-    tables = format_protocol_tables(results)
-    figures = save_worst_map_figures(results, maps, out, write=_write_figure)
+    tables = ex.format_protocol_tables(results)
+    figures = ex.save_worst_map_figures(results, maps, out, write=_write_figure)
     record = {
         "parameters": {
             "data_dir": str(data_dir),
@@ -258,7 +252,7 @@ def _cmd_benchmark(args):
             "seed": args.seed,
         },
         "versions": _versions(),
-        "summary": summarize_protocols(results),
+        "summary": ex.summarize_protocols(results),
         "wall_time_s": time.perf_counter() - started,
         "figures": figures,
         **results,

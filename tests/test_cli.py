@@ -135,3 +135,39 @@ def test_benchmark_writes_tables_with_trivial_baselines(tmp_path):
     text = (out / "results.md").read_text()
     assert "majority" in text and "stratified" in text
     assert Image.open(out / "worst-cold-sa-fr.png").format == "PNG"
+
+
+def test_experiment_trains_on_the_paper_maps(tmp_path, monkeypatch, capsys):
+    from sklearn_gvgplace import experiments
+
+    class Stop(Exception):
+        pass
+
+    class Graph:
+        n_nodes = 3
+
+        def __init__(self, path, **kwargs):
+            self.name = Path(path).stem
+
+    seen = []
+
+    def run_paper_protocol(graphs, *, train_maps, **kwargs):
+        seen.append(train_maps)
+        raise Stop
+
+    monkeypatch.setattr(datasets, "load_labelled_grid", Graph)
+    monkeypatch.setattr(experiments, "run_paper_protocol", run_paper_protocol)
+    data = tmp_path / "ipa"
+    data.mkdir()
+    for name in ("training_Fr52", "training_intel"):
+        (data / f"{name}.png").write_bytes(b"")
+    args = ["experiment", "--dataset", "labelled-grid", "--data-dir", str(data)]
+    with pytest.raises(Stop):
+        main([*args, "--out", str(tmp_path / "a"), "--quiet"])
+    assert seen[-1] == [["training_intel"]]
+    # Without the Intel map: the first map, and a message that says so.
+    (data / "training_intel.png").unlink()
+    with pytest.raises(Stop):
+        main([*args, "--out", str(tmp_path / "b")])
+    assert seen[-1] == [["training_Fr52"]]
+    assert "Intel lab" in capsys.readouterr().err

@@ -13,7 +13,11 @@ from sklearn.preprocessing import StandardScaler
 
 from sklearn_gvgplace import ConfidenceTreeFuser, MultiLayerGVGTransformer
 from sklearn_gvgplace.baselines import LabelledOnlyClassifier
-from sklearn_gvgplace.datasets import load_labelled_grid, make_office_building
+from sklearn_gvgplace.datasets import (
+    load_labelled_grid,
+    make_office_building,
+    paper_train_maps,
+)
 from sklearn_gvgplace.experiments import (
     PROTOCOL_NAMES,
     format_protocol_tables,
@@ -99,6 +103,24 @@ def test_make_protocols_skips_what_the_maps_do_not_allow():
     assert [p.name for p in make_protocols(["Fr52"])] == ["synthetic-real"]
     with pytest.raises(ValueError, match="unknown protocol"):
         make_protocols(["Fr52"], protocols=["everything"])
+
+
+def test_paper_train_maps():
+    cold = ["Freiburg/seq1", "Saarbruecken/seq1", "Freiburg/seq2", "Saarbrucken/seq2"]
+    assert paper_train_maps(cold, "cold") == [
+        ["Freiburg/seq1", "Freiburg/seq2"],
+        ["Saarbruecken/seq1", "Saarbrucken/seq2"],
+    ]
+    ipa = ["training_Fr52", "training_Intel", "lab_intel_furnished"]
+    assert paper_train_maps(ipa, "ipa") == [["training_Intel", "lab_intel_furnished"]]
+    with pytest.raises(ValueError, match="'Saar' among"):
+        paper_train_maps(["Freiburg/seq1", "Freiburg/seq2"], "cold")
+    with pytest.raises(ValueError, match="'Freiburg' or 'Saar'"):
+        paper_train_maps(["Fr52"], "cold")
+    with pytest.raises(ValueError, match="Intel lab"):
+        paper_train_maps(["training_Fr52"], "ipa")
+    with pytest.raises(ValueError, match="dataset must be"):
+        paper_train_maps(cold, "labelled-grid")
 
 
 def test_to_label_space_mozos():

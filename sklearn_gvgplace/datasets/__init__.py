@@ -10,6 +10,7 @@ from ._cold import (
     read_cold_topo_nodes,
 )
 from ._labelled_grid import LABELLED_GRID_CODES, MOZOS_CLASS_NAMES, load_labelled_grid
+from ._paper_splits import paper_train_maps
 from ._ros import RosMap, read_ros_map, write_ros_map
 from ._synthetic import (
     ALL_BUILDING_STYLES,
@@ -35,6 +36,7 @@ __all__ = [
     "load_labelled_grid",
     "make_buildings",
     "make_office_building",
+    "paper_train_maps",
     "read_carmen_log",
     "read_cold_room_outlines",
     "read_cold_topo_nodes",
