@@ -1,28 +1,34 @@
 """Experiments: the paper's protocol and the cross-building protocols."""
 
 from ._generalization import (
-    DEFAULT_N_SYNTHETIC,
-    LABEL_SPACES,
     PROTOCOL_NAMES,
     Fold,
     Protocol,
-    calibration_summary,
-    format_protocol_tables,
-    load_real_maps,
     make_protocols,
-    make_synthetic_training_set,
     protocol_estimators,
     run_protocols,
-    save_worst_map_figures,
     score_map,
+)
+from ._generalization_report import (
+    calibration_summary,
+    format_protocol_tables,
+    save_worst_map_figures,
     summarize_protocols,
-    to_label_space,
 )
 from ._protocol import default_baselines, run_paper_protocol
+from ._real_maps import (
+    DEFAULT_N_SYNTHETIC,
+    DEFAULT_VARIETY,
+    LABEL_SPACES,
+    load_real_maps,
+    make_synthetic_training_set,
+    to_label_space,
+)
 from ._report import format_tables, save_figures
 
 __all__ = [
     "DEFAULT_N_SYNTHETIC",
+    "DEFAULT_VARIETY",
     "LABEL_SPACES",
     "PROTOCOL_NAMES",
     "Fold",

@@ -10,48 +10,24 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from sklearn.base import clone
 from sklearn.metrics import confusion_matrix
 
 from .._graph import NodeTable
+from ..utils import UNLABELED, labeled_mask
+from ._real_maps import IPA_FILES, LABEL_SPACES, to_label_space
 
 __all__ = [
-    "DEFAULT_N_SYNTHETIC",
-    "DEFAULT_VARIETY",
-    "LABEL_SPACES",
     "PROTOCOL_NAMES",
     "Fold",
     "Protocol",
-    "calibration_summary",
-    "format_protocol_tables",
-    "load_real_maps",
-    "make_synthetic_training_set",
     "make_protocols",
     "protocol_estimators",
     "run_protocols",
-    "save_worst_map_figures",
     "score_map",
-    "summarize_protocols",
-    "to_label_space",
 ]
-
-#: The label spaces of the real data: the paper's three classes (COLD) and
-#: Mozos' room / corridor / doorway (the ipa floor maps).
-LABEL_SPACES = {
-    "paper": {1: "few people", 2: "group space", 3: "corridor"},
-    "mozos": {1: "room", 3: "corridor", 4: "doorway"},
-}
-
-#: The ipa floor maps of ``shared/data/ipa``: building -> (label map,
-#: furnished map on the same grid).
-IPA_FILES = {
-    "intel": ("training_intel.png", "lab_intel_furnitures.png"),
-    "Fr52": ("training_Fr52.png", "Freiburg52_scan_furnitures.png"),
-    "Fr101": ("training_Fr101.png", "Freiburg101_scan_furnitures.png"),
-}
 
 #: The protocols of :func:`make_protocols`, in the order they are run.
 PROTOCOL_NAMES = (
@@ -92,97 +68,6 @@ class Protocol:
     name: str
     description: str
     folds: list
-
-
-def to_label_space(graph, space):
-    """Relabel a synthetic building (paper classes) to another label space.
-
-    Parameters
-    ----------
-    graph : PlaceGraph
-        A building of :func:`~sklearn_gvgplace.datasets.make_office_building`
-        (labels 1, 2, 3 and the node attribute ``"category"``).
-    space : {"paper", "mozos"}
-        ``"paper"`` returns the graph as it is. ``"mozos"``: classes 1 and 2
-        become 1 (room), 3 stays corridor, and nodes whose category is
-        ``"doorway"`` become 4 (doorway).
-
-    Returns
-    -------
-    graph : PlaceGraph
-
-    Examples
-    --------
-    >>> from sklearn_gvgplace.datasets import make_office_building
-    >>> from sklearn_gvgplace.experiments import to_label_space
-    >>> g = make_office_building("corridor", scale=0.4, random_state=0)
-    >>> sorted(to_label_space(g, "mozos").class_counts())
-    [1, 3, 4]
-    """
-    if space not in LABEL_SPACES:
-        raise ValueError(
-            f"to_label_space: space must be one of {sorted(LABEL_SPACES)}, got "
-            f"{space!r}."
-        )
-    if space == "paper":
-        return graph
-    labels = np.where(graph.labels == 2, 1, graph.labels)
-    category = graph.node_attrs.get("category")
-    if category is not None:
-        labels = np.where(np.asarray(category) == "doorway", 4, labels)
-    return graph._replace(labels=labels, class_names=dict(LABEL_SPACES["mozos"]))
-
-
-def load_real_maps(data_dir, *, random_state=0, ipa_classes="mozos"):
-    """The labelled real maps of ``shared/data`` as place graphs.
-
-    Parameters
-    ----------
-    data_dir : str or path-like
-        The folder with ``cold/`` and ``ipa/`` (see the data README).
-    random_state : int, default=0
-        Seeds the simulated scans' headings.
-    ipa_classes : {"mozos", "paper"}, default="mozos"
-        ``classes`` of :func:`~sklearn_gvgplace.datasets.load_labelled_grid`
-        for the ipa maps: room / corridor / doorway, or the paper's classes.
-
-    Returns
-    -------
-    maps : dict of str to PlaceGraph
-        ``"Freiburg/seq1"`` ... ``"Saarbrucken/seq4"`` (COLD place graphs,
-        paper classes), ``"Fr52"``, ``"Fr101"`` (the empty ipa label maps,
-        room / corridor / doorway) and ``"Fr52-furnished"``,
-        ``"Fr101-furnished"`` (the same buildings with furniture, labelled
-        from the label maps). A subset is returned when files are missing;
-        ``training_intel.png`` is used when present (as ``"intel"``).
-    """
-    from ..datasets import load_cold_sequences, load_labelled_grid
-
-    data_dir = Path(data_dir)
-    maps = {}
-    cold = data_dir / "cold"
-    if cold.is_dir():
-        for g in load_cold_sequences(cold, random_state=random_state):
-            maps[g.name] = g
-    ipa = data_dir / "ipa"
-    for name, (labels_png, furnished_png) in IPA_FILES.items():
-        if not (ipa / labels_png).is_file():
-            continue
-        maps[name] = load_labelled_grid(
-            ipa / labels_png,
-            classes=ipa_classes,
-            name=name,
-            random_state=random_state,
-        )
-        if (ipa / furnished_png).is_file():
-            maps[f"{name}-furnished"] = load_labelled_grid(
-                ipa / labels_png,
-                occupancy_png=ipa / furnished_png,
-                classes=ipa_classes,
-                name=f"{name}-furnished",
-                random_state=random_state,
-            )
-    return maps
 
 
 def make_protocols(names, *, protocols=None):
@@ -318,7 +203,7 @@ def score_map(y_true, y_pred, *, train_labels=None, classes=None):
         raise ValueError(
             f"score_map: y_true has shape {y_true.shape}, y_pred {y_pred.shape}."
         )
-    keep = y_true != -1
+    keep = labeled_mask(y_true)
     t, p = y_true[keep], y_pred[keep]
     if t.size == 0:
         raise ValueError("score_map: the test map has no labelled row.")
@@ -328,7 +213,7 @@ def score_map(y_true, y_pred, *, train_labels=None, classes=None):
         freq_train = freq_test
     else:
         tr = np.asarray(train_labels)
-        tr = tr[tr != -1]
+        tr = tr[labeled_mask(tr)]
         values, n = np.unique(tr, return_counts=True)
         freq_train = dict(zip(values.tolist(), (n / max(tr.size, 1)).tolist()))
     if classes is None:
@@ -359,7 +244,7 @@ def _training_graphs(fold, maps, synthetic, transductive):
     for n in unlabelled:
         g = maps[n]
         position[n] = len(graphs)
-        graphs.append(g.with_labels(np.full(g.n_nodes, -1)))
+        graphs.append(g.with_labels(np.full(g.n_nodes, UNLABELED)))
     return graphs, position
 
 
@@ -389,64 +274,6 @@ def _predictions(model, X):
     else:
         out = {"": (np.asarray(model.predict(X)), None)}
     return out
-
-
-def calibration_summary(results, estimator, maps, *, n_bins=10):
-    """Reliability of an estimator's confidence over every test map.
-
-    Parameters
-    ----------
-    results : dict
-        From :func:`run_protocols` (with ``"confidences"``).
-    estimator : str
-        Its name in the results.
-    maps : dict of str to PlaceGraph
-        The test maps, for their labels.
-    n_bins : int, default=10
-        Equal-width confidence bins on [0, 1].
-
-    Returns
-    -------
-    summary : dict
-        ``ece`` (expected calibration error: the share-weighted mean gap
-        between confidence and accuracy over the bins), and per bin
-        ``confidence``, ``accuracy`` and ``count``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from sklearn_gvgplace import PlaceGraph
-    >>> from sklearn_gvgplace.experiments import calibration_summary
-    >>> g = PlaceGraph(np.zeros((4, 2)), [], labels=[1, 1, 2, 2], name="m")
-    >>> res = {"predictions": {"p|0|e|m": [1, 1, 2, 1]},
-    ...        "confidences": {"p|0|e|m": [0.9, 0.9, 0.6, 0.6]}}
-    >>> round(calibration_summary(res, "e", {"m": g})["ece"], 3)  # 0.5*0.1 + 0.5*0.1
-    0.1
-    """
-    conf, correct = [], []
-    for key, c in results.get("confidences", {}).items():
-        _, _, est, name = key.split("|")
-        if est != estimator:
-            continue
-        y = maps[name].labels
-        p = np.asarray(results["predictions"][key])
-        keep = y != -1
-        conf.append(np.asarray(c)[keep])
-        correct.append(p[keep] == y[keep])
-    if not conf:
-        raise ValueError(f"calibration_summary: no confidences of {estimator!r}.")
-    conf, correct = np.concatenate(conf), np.concatenate(correct)
-    edges = np.linspace(0, 1, n_bins + 1)
-    which = np.clip(np.digitize(conf, edges[1:-1]), 0, n_bins - 1)
-    bins, ece = [], 0.0
-    for b in range(n_bins):
-        m = which == b
-        if not m.any():
-            continue
-        acc, mean_conf = float(correct[m].mean()), float(conf[m].mean())
-        ece += m.mean() * abs(acc - mean_conf)
-        bins.append({"confidence": mean_conf, "accuracy": acc, "count": int(m.sum())})
-    return {"ece": float(ece), "bins": bins, "n": int(conf.size)}
 
 
 def run_protocols(
@@ -527,7 +354,7 @@ def run_protocols(
                         found = _predictions(model, NodeTable.from_graphs([graph]))
                     classes = sorted(
                         set(LABEL_SPACES[fold.label_space])
-                        | set(np.unique(graph.labels).tolist()) - {-1}
+                        | set(np.unique(graph.labels).tolist()) - {UNLABELED}
                     )
                     for suffix, (pred, conf) in found.items():
                         label = f"{name}{suffix}"
@@ -565,48 +392,6 @@ def run_protocols(
             {"name": protocol.name, "description": protocol.description, "rows": rows}
         )
     return out
-
-
-#: Synthetic buildings of the default training recipe.
-DEFAULT_N_SYNTHETIC = 8
-
-#: Variety of the default recipe's synthetic buildings (see
-#: :func:`~sklearn_gvgplace.datasets.make_buildings`).
-DEFAULT_VARIETY = "realistic"
-
-
-def make_synthetic_training_set(
-    n_buildings=None, *, variety="default", random_state=0, n_jobs=None, **kwargs
-):
-    """The synthetic buildings that the protocols add to training.
-
-    Parameters
-    ----------
-    n_buildings : int or None, default=None
-        Number of buildings; None means the default recipe's
-        (:data:`DEFAULT_N_SYNTHETIC`). 0 gives an empty list.
-    variety : str or None, default="default"
-        ``variety`` of :func:`~sklearn_gvgplace.datasets.make_buildings`;
-        ``"default"`` means the recipe's (:data:`DEFAULT_VARIETY`).
-    random_state : int, default=0
-    n_jobs : int, default=None
-        Parallel buildings.
-    **kwargs : dict
-        Further arguments of ``make_buildings`` (``scale``, ...).
-
-    Returns
-    -------
-    graphs : list of PlaceGraph
-    """
-    from ..datasets import make_buildings
-
-    n = DEFAULT_N_SYNTHETIC if n_buildings is None else int(n_buildings)
-    if n == 0:
-        return []
-    variety = DEFAULT_VARIETY if variety == "default" else variety
-    return make_buildings(
-        n, variety=variety, random_state=random_state, n_jobs=n_jobs, **kwargs
-    )
 
 
 def protocol_estimators(names=None, *, random_state=0, params=None):
@@ -657,186 +442,3 @@ def protocol_estimators(names=None, *, random_state=0, params=None):
         est.set_params(**{k: v for k, v in (params or {}).items() if k in valid})
         out[n] = est
     return out
-
-
-def _pct(value):
-    return "n/a" if value is None or not np.isfinite(value) else f"{100 * value:.1f}"
-
-
-def summarize_protocols(results):
-    """Mean and worst map of each estimator per protocol.
-
-    Returns
-    -------
-    summary : dict
-        ``{protocol: {estimator: {"mean": .., "worst": .., "worst_map": ..,
-        "balanced": .., "majority": .., "above_majority": n_maps_above,
-        "n_maps": ..}}}``, accuracies as fractions.
-    """
-    summary = {}
-    for protocol in results["protocols"]:
-        per = {}
-        for est in dict.fromkeys(r["estimator"] for r in protocol["rows"]):
-            rows = [r for r in protocol["rows"] if r["estimator"] == est]
-            acc = np.array([r["accuracy"] for r in rows])
-            maj = np.array([r["majority"] for r in rows])
-            worst = int(np.argmin(acc))
-            per[est] = {
-                "mean": float(acc.mean()),
-                "worst": float(acc[worst]),
-                "worst_map": rows[worst]["map"],
-                "balanced": float(np.mean([r["balanced_accuracy"] for r in rows])),
-                "majority": float(maj.mean()),
-                "above_majority": int((acc > maj).sum()),
-                "n_maps": len(rows),
-            }
-        summary[protocol["name"]] = per
-    return summary
-
-
-def format_protocol_tables(results):
-    """Markdown tables of :func:`run_protocols` results.
-
-    Per protocol: one row per test map with its labelled nodes, its
-    majority-class and stratified-random rates, the share of its nodes whose
-    class occurs in training (the ceiling), and each estimator's accuracy
-    (balanced accuracy in brackets); then the mean and the worst map; then each
-    estimator's recall per class.
-
-    Returns
-    -------
-    text : str
-    """
-    out = []
-    for protocol in results["protocols"]:
-        rows = protocol["rows"]
-        ests = list(dict.fromkeys(r["estimator"] for r in rows))
-        keys = list(dict.fromkeys((r["fold"], r["map"]) for r in rows))
-        by = {(r["fold"], r["map"], r["estimator"]): r for r in rows}
-        head = ["Test map", "nodes", "majority", "stratified", "ceiling"] + [
-            f"{e} (bal.)" for e in ests
-        ]
-        lines = [
-            f"### {protocol['name']}: {protocol['description']}",
-            "",
-            "Accuracy % (balanced accuracy %) per test map.",
-            "",
-            "| " + " | ".join(head) + " |",
-            "|:---|" + "---:|" * (len(head) - 1),
-        ]
-        for fold, name in keys:
-            first = by[(fold, name, ests[0])]
-            cells = [
-                name,
-                str(first["n"]),
-                _pct(first["majority"]),
-                _pct(first["stratified"]),
-                _pct(first["ceiling"]),
-            ]
-            for e in ests:
-                r = by[(fold, name, e)]
-                cells.append(f"{_pct(r['accuracy'])} ({_pct(r['balanced_accuracy'])})")
-            lines.append("| " + " | ".join(cells) + " |")
-        summary = summarize_protocols({"protocols": [protocol]})[protocol["name"]]
-        first = summary[ests[0]]
-        lines.append(
-            "| **mean** | | "
-            + _pct(first["majority"])
-            + " | | | "
-            + " | ".join(
-                f"**{_pct(summary[e]['mean'])}** ({_pct(summary[e]['balanced'])})"
-                for e in ests
-            )
-            + " |"
-        )
-        lines.append(
-            "| **worst map** | | | | | "
-            + " | ".join(
-                f"{_pct(summary[e]['worst'])} ({summary[e]['worst_map']})" for e in ests
-            )
-            + " |"
-        )
-        lines += ["", "Recall % per class, pooled over the test maps:", ""]
-        classes = sorted({c for r in rows for c in r["recall"]})
-        lines.append(
-            "| Estimator | " + " | ".join(f"class {c}" for c in classes) + " |"
-        )
-        lines.append("|:---|" + "---:|" * len(classes))
-        for e in ests:
-            cells = []
-            for c in classes:
-                # Pooled recall: hits and true rows of class c over the maps.
-                hit = total = 0
-                for r in rows:
-                    if r["estimator"] == e and c in r["recall"]:
-                        k = r["classes"].index(c)
-                        hit += r["confusion"][k][k]
-                        total += sum(r["confusion"][k])
-                cells.append(_pct(hit / total if total else np.nan))
-            lines.append(f"| {e} | " + " | ".join(cells) + " |")
-        out.append("\n".join(lines) + "\n")
-    return "\n".join(out)
-
-
-def save_worst_map_figures(
-    results, maps, out, *, estimator=None, write=None, show_grid=True
-):
-    """One figure per protocol: an estimator's worst test map, errors circled.
-
-    Parameters
-    ----------
-    results : dict
-        From :func:`run_protocols`.
-    maps : dict of str to PlaceGraph
-        The test maps.
-    out : str or path-like
-        Folder of the PNG files ``worst-<protocol>.png``.
-    estimator : str, default=None
-        Whose predictions; None: the first estimator of each protocol.
-    write : callable, default=None
-        ``write(path, figure)`` to save a figure (None: ``savefig``).
-    show_grid : bool, default=True
-        Draw the occupancy grid under the graph (False: the graph alone).
-
-    Returns
-    -------
-    names : list of str
-        The files written.
-    """
-    import matplotlib.pyplot as plt
-
-    from ..plotting import plot_place_graph
-
-    out = Path(out)
-    names = []
-    for protocol in results["protocols"]:
-        who = estimator or protocol["rows"][0]["estimator"]
-        rows = [r for r in protocol["rows"] if r["estimator"] == who]
-        if not rows:
-            continue
-        worst = min(rows, key=lambda r: r["accuracy"])
-        key = f"{protocol['name']}|{worst['fold']}|{who}|{worst['map']}"
-        pred = np.asarray(results["predictions"][key])
-        graph = maps[worst["map"]]
-        errors = (graph.labels != -1) & (pred != graph.labels)
-        fig, axes = plt.subplots(1, 2, figsize=(15, 6))
-        plot_place_graph(
-            graph, axes[0], title=f"{worst['map']}: true places", show_grid=show_grid
-        )
-        plot_place_graph(
-            graph,
-            axes[1],
-            labels=pred,
-            errors=errors,
-            show_grid=show_grid,
-            title=f"{who}: {100 * worst['accuracy']:.1f}% "
-            f"(majority {100 * worst['majority']:.1f}%), errors circled",
-        )
-        path = out / f"worst-{protocol['name']}.png"
-        if write is None:
-            fig.savefig(path, dpi=90, bbox_inches="tight")
-        else:
-            write(path, fig)
-        plt.close(fig)
-        names.append(path.name)
-    return names
