@@ -120,6 +120,21 @@ def _write_results(args, out, results, graphs, parameters, started):
     return record
 
 
+def _run_paper_protocol(args, graphs, train_maps, classifier):
+    """The paper's protocol with the command line's settings (demo, experiment)."""
+    from .experiments import run_paper_protocol
+
+    return run_paper_protocol(
+        graphs,
+        train_maps=train_maps,
+        n_layers=args.n_layers,
+        classifier_params=classifier,
+        random_state=args.seed,
+        n_jobs=args.n_jobs,
+        progress=not args.quiet,
+    )
+
+
 # -------------------------------------------------------------------- commands
 def _cmd_demo(args):
     from .datasets import make_buildings
@@ -144,17 +159,7 @@ def _cmd_demo(args):
         "train_maps": [0, 1],
         "classifier": classifier,
     }
-    from .experiments import run_paper_protocol
-
-    results = run_paper_protocol(
-        graphs,
-        train_maps=(0, 1),
-        n_layers=args.n_layers,
-        classifier_params=classifier,
-        random_state=args.seed,
-        n_jobs=args.n_jobs,
-        progress=not args.quiet,
-    )
+    results = _run_paper_protocol(args, graphs, (0, 1), classifier)
     _write_results(args, out, results, graphs, parameters, started)
     return 0
 
@@ -187,17 +192,7 @@ def _cmd_experiment(args):
         train_maps = other_maps
     _log(args, "maps: " + ", ".join(f"{g.name} ({g.n_nodes})" for g in graphs))
     classifier = _classifier_params(args)
-    from .experiments import run_paper_protocol
-
-    results = run_paper_protocol(
-        graphs,
-        train_maps=train_maps,
-        n_layers=args.n_layers,
-        classifier_params=classifier,
-        random_state=args.seed,
-        n_jobs=args.n_jobs,
-        progress=not args.quiet,
-    )
+    results = _run_paper_protocol(args, graphs, train_maps, classifier)
     parameters = {
         "title": f"gvgplace experiment on {args.dataset} ({data_dir})",
         "dataset": args.dataset,
