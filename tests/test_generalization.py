@@ -12,8 +12,12 @@ from sklearn.pipeline import Pipeline, make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 from sklearn_gvgplace import ConfidenceTreeFuser, MultiLayerGVGTransformer
-from sklearn_gvgplace.baselines import LabelledOnlyClassifier
-from sklearn_gvgplace.datasets import load_labelled_grid, make_office_building
+from sklearn_gvgplace.baselines import LabeledOnlyClassifier
+from sklearn_gvgplace.datasets import (
+    load_labeled_grid,
+    make_office_building,
+    paper_train_maps,
+)
 from sklearn_gvgplace.experiments import (
     PROTOCOL_NAMES,
     format_protocol_tables,
@@ -101,6 +105,24 @@ def test_make_protocols_skips_what_the_maps_do_not_allow():
         make_protocols(["Fr52"], protocols=["everything"])
 
 
+def test_paper_train_maps():
+    cold = ["Freiburg/seq1", "Saarbruecken/seq1", "Freiburg/seq2", "Saarbrucken/seq2"]
+    assert paper_train_maps(cold, "cold") == [
+        ["Freiburg/seq1", "Freiburg/seq2"],
+        ["Saarbruecken/seq1", "Saarbrucken/seq2"],
+    ]
+    ipa = ["training_Fr52", "training_Intel", "lab_intel_furnished"]
+    assert paper_train_maps(ipa, "ipa") == [["training_Intel", "lab_intel_furnished"]]
+    with pytest.raises(ValueError, match="'Saar' among"):
+        paper_train_maps(["Freiburg/seq1", "Freiburg/seq2"], "cold")
+    with pytest.raises(ValueError, match="'Freiburg' or 'Saar'"):
+        paper_train_maps(["Fr52"], "cold")
+    with pytest.raises(ValueError, match="Intel lab"):
+        paper_train_maps(["training_Fr52"], "ipa")
+    with pytest.raises(ValueError, match="dataset must be"):
+        paper_train_maps(cold, "labelled-grid")
+
+
 def test_to_label_space_mozos():
     g = make_office_building("corridor", scale=0.35, random_state=1)
     m = to_label_space(g, "mozos")
@@ -122,7 +144,7 @@ def _cheap_estimator():
             (
                 "fuse",
                 ConfidenceTreeFuser(
-                    LabelledOnlyClassifier(
+                    LabeledOnlyClassifier(
                         make_pipeline(
                             StandardScaler(), LogisticRegression(max_iter=500)
                         )
@@ -201,8 +223,8 @@ def _floor(tmp_path):
 
 def test_furnished_map_takes_occupancy_from_the_furnished_image(tmp_path):
     labels_png, furnished_png = _floor(tmp_path)
-    empty = load_labelled_grid(labels_png, random_state=0)
-    furnished = load_labelled_grid(
+    empty = load_labeled_grid(labels_png, random_state=0)
+    furnished = load_labeled_grid(
         labels_png, occupancy_png=furnished_png, random_state=0
     )
     assert furnished.name == "floor_furnished"
@@ -223,14 +245,14 @@ def test_furnished_map_errors(tmp_path):
     labels_png, _ = _floor(tmp_path)
     small = _write(tmp_path / "small.png", np.full((10, 10), 255, np.uint8))
     with pytest.raises(ValueError, match="same grid"):
-        load_labelled_grid(labels_png, occupancy_png=small)
+        load_labeled_grid(labels_png, occupancy_png=small)
     dark = _write(tmp_path / "dark.png", np.zeros((70, 120), np.uint8))
     with pytest.raises(ValueError, match="no pixel of the occupancy map is free"):
-        load_labelled_grid(labels_png, occupancy_png=dark)
+        load_labeled_grid(labels_png, occupancy_png=dark)
     with pytest.raises(ValueError, match="free_threshold"):
-        load_labelled_grid(labels_png, occupancy_png=dark, free_threshold=0)
+        load_labeled_grid(labels_png, occupancy_png=dark, free_threshold=0)
     with pytest.raises(ValueError, match="does not exist"):
-        load_labelled_grid(labels_png, occupancy_png=tmp_path / "missing.png")
+        load_labeled_grid(labels_png, occupancy_png=tmp_path / "missing.png")
 
 
 @needs_data

@@ -635,9 +635,7 @@ def test_labelled_grid_corrupted_images(tmp_path, data, junk):
     # Junk in the middle of the file: any outcome but a crash.
     at = data.draw(st.integers(0, len(png)))
     path.write_bytes(png[:at] + junk + png[at:])
-    expect_error(
-        lambda: load_labeled_grid(path, random_state=0), path, must_fail=False
-    )
+    expect_error(lambda: load_labeled_grid(path, random_state=0), path, must_fail=False)
 
 
 @FUZZ

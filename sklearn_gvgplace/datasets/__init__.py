@@ -11,6 +11,7 @@ from ._cold import (
     read_cold_topo_nodes,
 )
 from ._labeled_grid import LABELED_GRID_CODES, MOZOS_CLASS_NAMES, load_labeled_grid
+from ._paper_splits import paper_train_maps
 from ._ros import RosMap, read_ros_map, write_ros_map
 from ._synthetic._buildings import (
     ALL_BUILDING_STYLES,
@@ -36,6 +37,7 @@ __all__ = [
     "load_labeled_grid",
     "make_buildings",
     "make_office_building",
+    "paper_train_maps",
     "read_carmen_log",
     "read_cold_room_outlines",
     "read_cold_topo_nodes",

@@ -94,7 +94,7 @@ def save_figures(results, graphs, out_dir, *, write, lam=None):
     import matplotlib.pyplot as plt
     from sklearn.metrics import ConfusionMatrixDisplay
 
-    from ..metrics import labelled_confusion_matrix
+    from ..metrics import labeled_confusion_matrix
     from ..plotting import plot_fused_scan, plot_layers, plot_place_graph
 
     layered = results["layered"]
@@ -158,7 +158,7 @@ def save_figures(results, graphs, out_dir, *, write, lam=None):
         train = [results["maps"].index(name) for name in run["train_maps"]]
         test = ~np.isin(map_ids, train)
         classes = np.unique(y_true[y_true != -1])
-        cm = labelled_confusion_matrix(y_true[test], pred[test], labels=classes)
+        cm = labeled_confusion_matrix(y_true[test], pred[test], labels=classes)
         fig, ax = plt.subplots(figsize=(4.5, 4))
         ConfusionMatrixDisplay(cm, display_labels=classes).plot(ax=ax, colorbar=False)
         ax.set_title(f"Fused, trained on {run['train_map']}")
