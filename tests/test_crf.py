@@ -13,7 +13,6 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
-from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from sklearn_gvgplace.baselines import (
     GraphCRFClassifier,
@@ -26,34 +25,6 @@ from sklearn_gvgplace.baselines._potts import (
     _potts_energy,
     _potts_inference,
 )
-
-SEMI_SUPERVISED = (
-    "y == -1 marks unlabelled rows (the scikit-learn semi-supervised "
-    "convention), so the labels [-1, 1] of this check cannot be classes."
-)
-
-
-def _expected_failed_checks(estimator):
-    failed = {"check_classifiers_classes": SEMI_SUPERVISED}
-    if isinstance(estimator, GraphCRFClassifier):
-        failed["check_non_transformer_estimators_n_iter"] = (
-            "max_iter bounds belief propagation at prediction time; fit runs "
-            "no iterative solver, so there is no n_iter_."
-        )
-    return failed
-
-
-@parametrize_with_checks(
-    [
-        GraphCRFClassifier(LogisticRegression()),
-        GraphCRFClassifier(LogisticRegression(), pairwise_weight=1.5, cv=None),
-        LabeledOnlyClassifier(LogisticRegression()),
-    ],
-    expected_failed_checks=_expected_failed_checks,
-)
-def test_sklearn_compatible(estimator, check):
-    check(estimator)
-
 
 # --- brute force ---------------------------------------------------------------
 

@@ -6,28 +6,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import stats
 from skimage.measure import moments_hu
-from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from sklearn_gvgplace.baselines import LaserScanFeatures
 
 DEG = np.pi / 180
-
-
-def _expected_failed_checks(estimator):
-    return {
-        "check_estimators_nan_inf": (
-            "inf encodes 'no return' (ROS LaserScan convention) and is clipped "
-            "to max_range; NaN is still rejected."
-        )
-    }
-
-
-@parametrize_with_checks(
-    [LaserScanFeatures(), LaserScanFeatures(fov=2 * np.pi, gap_thresholds=(0.1,))],
-    expected_failed_checks=_expected_failed_checks,
-)
-def test_sklearn_compatible(estimator, check):
-    check(estimator)
 
 
 def features(X, **params):

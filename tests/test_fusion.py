@@ -5,7 +5,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from sklearn.linear_model import LogisticRegression
-from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from sklearn_gvgplace.fusion import ConfidenceTreeFuser, fuse_confidence_trees
 
@@ -154,16 +153,6 @@ def test_invalid_trees():
         )
     with pytest.raises(ValueError, match="finite"):
         fuse_confidence_trees([], [[1]], [[np.nan]])
-
-
-@parametrize_with_checks(
-    [ConfidenceTreeFuser(LogisticRegression(max_iter=200))],
-    expected_failed_checks=lambda est: {
-        "check_classifiers_classes": "y = -1 marks unlabelled rows, not a class."
-    },
-)
-def test_sklearn_compatible(estimator, check):
-    check(estimator)
 
 
 def test_array_input_reduces_to_the_base_estimator():

@@ -18,6 +18,7 @@ TORCH_FREE = [
     "sklearn_gvgplace.metrics",
     "sklearn_gvgplace.model_selection",
     "sklearn_gvgplace.plotting",
+    "sklearn_gvgplace.experiments",
     "sklearn_gvgplace.pretrained",
     "sklearn_gvgplace.utils",
     "sklearn_gvgplace._cli",

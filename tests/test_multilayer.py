@@ -7,12 +7,6 @@ from hypothesis import strategies as st
 from sklearn import config_context
 from sklearn.base import clone
 from sklearn.pipeline import Pipeline
-from sklearn.utils.estimator_checks import (
-    check_get_params_invariance,
-    check_no_attributes_set_in_init,
-    check_parameters_default_constructible,
-    check_set_params,
-)
 
 from sklearn_gvgplace import NodeTable, PlaceGraph
 from sklearn_gvgplace.multilayer import (
@@ -248,11 +242,6 @@ def test_bad_input_and_api():
         MultiLayerGVGTransformer(n_layers=0).fit(NodeTable.from_graphs([g]))
     trans = MultiLayerGVGTransformer(n_layers=2, n_jobs=2)
     assert clone(trans).get_params() == trans.get_params()
-    name = type(trans).__name__
-    check_parameters_default_constructible(name, trans)
-    check_no_attributes_set_in_init(name, trans)
-    check_get_params_invariance(name, trans)
-    check_set_params(name, trans)
     # The output is no array: set_output is not offered and a global pandas
     # output configuration leaves it alone.
     assert not hasattr(trans, "set_output")

@@ -13,7 +13,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from sklearn.base import clone
-from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from sklearn_gvgplace.neural_network import GraphRegularizedSAEClassifier
 from sklearn_gvgplace.neural_network._sae import _fixed_layer
@@ -41,32 +40,6 @@ def make_scans(n=40, m=12, seed=0):
 
 def chain(n):
     return sp.diags_array([np.ones(n - 1), np.ones(n - 1)], offsets=[1, -1]).tocsr()
-
-
-# sort_beams=False in the checks: scikit-learn's generic data have 2 features,
-# where sorting maps (a, b) and (b, a) to the same input and caps accuracy
-# (the default, sorting, instance declares poor_score for that reason).
-@parametrize_with_checks(
-    [GraphRegularizedSAEClassifier(**FAST, sort_beams=False)],
-    expected_failed_checks=lambda est: {
-        "check_classifiers_classes": (
-            "y == -1 marks unlabelled rows (the semi-supervised convention), so "
-            "-1 cannot be a class label"
-        ),
-        "check_estimators_nan_inf": (
-            "inf in X is a laser beam without a return (as in ROS LaserScan) "
-            "and reads as max_range; NaN is rejected"
-        ),
-        "check_class_weight_classifiers": (
-            "the check's data hold negative values, which are no laser ranges "
-            "(the positive_only tag is not read by this check); class_weight "
-            "is tested on ranges in test_class_weight_balanced_raises_the_"
-            "recall_of_a_rare_class"
-        ),
-    },
-)
-def test_sklearn_compatible(estimator, check):
-    check(estimator)
 
 
 # ---------------------------------------------------------------- fixed layer

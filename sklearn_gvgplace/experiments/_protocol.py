@@ -9,7 +9,6 @@ from ..fusion import ConfidenceTreeFuser
 from ..metrics import labeled_accuracy_score
 from ..model_selection import transductive_cross_validate
 from ..multilayer import LayeredGraph, MultiLayerGVGTransformer
-from ..neural_network import GraphRegularizedSAEClassifier
 from ..utils import labeled_mask
 
 __all__ = ["default_baselines", "run_paper_protocol"]
@@ -177,6 +176,8 @@ def run_paper_protocol(
     for train in train_sets:
         labelled = np.isin(map_ids, train)
         splits.append((np.flatnonzero(labelled), np.flatnonzero(~labelled)))
+    from ..neural_network import GraphRegularizedSAEClassifier  # imports torch
+
     # Per method: the fuser, the layers it sees, its fit-time key, its predictions.
     methods = [
         (
