@@ -21,6 +21,7 @@ def test_building_writes_a_png(tmp_path, capsys):
         main(["building", "--scale", "0.3", "--out", str(out)])
 
 
+@pytest.mark.slow
 def test_demo_quick_end_to_end(tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo", "--quick", "--quiet", "--out", str(out)]) == 0
@@ -121,6 +122,7 @@ DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
 
 @pytest.mark.skipif(not (DATA / "cold").is_dir(), reason="no ../shared/data")
+@pytest.mark.slow
 def test_benchmark_writes_tables_with_trivial_baselines(tmp_path):
     out = tmp_path / "bench"
     args = ["benchmark", "--data-dir", str(DATA), "--protocols", "cold-sa-fr"]

@@ -41,6 +41,7 @@ def test_cross_validate_by_map(table):
     assert np.all((scores["test_score"] >= 0) & (scores["test_score"] <= 1))
 
 
+@pytest.mark.slow
 def test_grid_search_over_lambda_and_layers(table):
     pipe = make_gvg_pipeline(random_state=0, **FAST)
     search = GridSearchCV(

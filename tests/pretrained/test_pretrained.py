@@ -46,6 +46,7 @@ def test_pretrained_report_describes_the_training_data():
             assert 0 < scores["majority"] < 1 and 0 <= scores["mean"] <= 1
 
 
+@pytest.mark.slow
 def test_build_is_reproducible_bit_for_bit(tmp_path):
     kw = dict(n_synthetic=1, variety=None, scale=0.3, random_state=3)
     model, report = build_pretrained(tmp_path / "a.safetensors", tmp_path, **kw)
@@ -60,6 +61,7 @@ def test_build_is_reproducible_bit_for_bit(tmp_path):
     np.testing.assert_array_equal(loaded.predict_proba(X), model.predict_proba(X))
 
 
+@pytest.mark.slow
 def test_adapt_refits_with_the_map_unlabelled(model):
     g = make_office_building("corridor", scale=0.3, random_state=8)
     (labels,), adapted = adapt_to_map(

@@ -30,7 +30,7 @@ def _data_dir():
     env = os.environ.get("GVGPLACE_DATA_DIR")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[1].parent / "shared" / "data"
+    return Path(__file__).resolve().parents[2].parent / "shared" / "data"
 
 
 DATA = _data_dir()

@@ -295,6 +295,7 @@ REPRO_SCRIPT = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_reproducible_across_processes():
     out = subprocess.run(
         [sys.executable, "-c", REPRO_SCRIPT],
