@@ -41,6 +41,11 @@ def _write_figure(path, fig):
     return _atomic_write_bytes(path, buffer.getvalue())
 
 
+def _start(args):
+    """The command's start time and its empty (or --force) output folder."""
+    return time.perf_counter(), _prepare_out(args.out, args.force)
+
+
 def _prepare_out(out, force):
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -139,8 +144,7 @@ def _run_paper_protocol(args, graphs, train_maps, classifier):
 def _cmd_demo(args):
     from .datasets import make_buildings
 
-    started = time.perf_counter()
-    out = _prepare_out(args.out, args.force)
+    started, out = _start(args)
     n_buildings = 4 if args.quick else 6
     scale = 0.4 if args.quick else 1.0
     _log(args, f"building {n_buildings} synthetic offices (scale {scale})...")
@@ -167,8 +171,7 @@ def _cmd_demo(args):
 def _cmd_experiment(args):
     from .datasets import load_cold_sequences, load_labeled_grid, paper_train_maps
 
-    started = time.perf_counter()
-    out = _prepare_out(args.out, args.force)
+    started, out = _start(args)
     data_dir = Path(args.data_dir)
     if args.dataset == "cold":
         graphs = load_cold_sequences(data_dir, graph=args.graph, random_state=args.seed)
@@ -208,8 +211,7 @@ def _cmd_experiment(args):
 def _cmd_benchmark(args):
     from . import experiments as ex
 
-    started = time.perf_counter()
-    out = _prepare_out(args.out, args.force)
+    started, out = _start(args)
     data_dir = Path(args.data_dir)
     if not data_dir.is_dir():
         raise SystemExit(f"gvgplace: --data-dir {data_dir} is not a folder.")
@@ -335,8 +337,7 @@ def _places_yaml(user, labels, confidence, names, frame_id="map"):
 def _cmd_classify(args):
     from ._graph import PAPER_CLASS_NAMES, NodeTable
 
-    started = time.perf_counter()
-    out = _prepare_out(args.out, args.force)
+    started, out = _start(args)
     steps = _Steps(args, ["map", "model", "labels", "files"])
     user = steps.run("GVG and scans", _load_user_map, args)
     user = user.with_labels(np.full(user.n_nodes, -1))

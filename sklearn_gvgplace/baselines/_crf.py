@@ -8,10 +8,10 @@ from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context, clone
 from sklearn.model_selection import check_cv, cross_val_predict
 from sklearn.utils import _safe_indexing, get_tags
 from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
-from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..utils import check_graph, induced_edges, labeled_mask, symmetric_csr
+from ..utils import check_graph, induced_edges, symmetric_csr
+from ._labeled_only import _validate_labeled_rows
 from ._potts import _potts_inference
 
 __all__ = ["GraphCRFClassifier"]
@@ -50,6 +50,8 @@ def _neg_pseudo_log_likelihood(w, theta, y, C):
 # ---------------------------------------------------------------------------
 
 
+# The Attributes section repeats LabeledOnlyClassifier's entries on purpose:
+# each public class documents itself (numpydoc).
 class GraphCRFClassifier(ClassifierMixin, BaseEstimator):
     r"""A pairwise Potts CRF on a graph over any probabilistic classifier.
 
@@ -246,19 +248,7 @@ class GraphCRFClassifier(ClassifierMixin, BaseEstimator):
         self : GraphCRFClassifier
             The fitted estimator.
         """
-        X, y = validate_data(
-            self,
-            X,
-            y,
-            accept_sparse=["csr", "csc"],
-            dtype=None,
-            ensure_all_finite=False,  # the base estimator checks its input
-        )
-        labelled = np.flatnonzero(labeled_mask(y))
-        if labelled.size == 0:
-            raise ValueError("y has no labelled rows: every label is -1 (unlabelled).")
-        # checked on the labelled rows only: -1 may sit among string labels
-        check_classification_targets(y[labelled])
+        X, y, labelled = _validate_labeled_rows(self, X, y)
         edges = None if graph is None else _undirected_edges(graph, X.shape[0])
         X_lab, y_lab = _safe_indexing(X, labelled), y[labelled]
         self.estimator_ = clone(self.estimator).fit(X_lab, y_lab)
@@ -343,6 +333,8 @@ class GraphCRFClassifier(ClassifierMixin, BaseEstimator):
         )
         return res, X
 
+    # Duplicate on purpose: predict and predict_proba document the same
+    # parameters each (numpydoc), as scikit-learn's estimators do.
     def predict(self, X, graph=None):
         """MAP labels of the rows under the CRF on ``graph``.
 

@@ -13,6 +13,28 @@ from ..utils import labeled_mask
 __all__ = ["LabeledOnlyClassifier"]
 
 
+def _validate_labeled_rows(estimator, X, y):
+    """``validate_data`` for a wrapper of a base estimator, and y's labelled rows.
+
+    X is left to the base estimator (any dtype, NaN allowed, sparse); y must
+    hold at least one labelled row, and its labelled rows must be classes
+    (checked on those only: -1 may sit among string labels).
+    """
+    X, y = validate_data(
+        estimator,
+        X,
+        y,
+        accept_sparse=["csr", "csc"],
+        dtype=None,
+        ensure_all_finite=False,
+    )
+    rows = np.flatnonzero(labeled_mask(y))
+    if rows.size == 0:
+        raise ValueError("y has no labelled rows: every label is -1 (unlabelled).")
+    check_classification_targets(y[rows])
+    return X, y, rows
+
+
 def _estimator_has(attr):
     def check(self):
         est = getattr(self, "estimator_", self.estimator)
@@ -90,20 +112,7 @@ class LabeledOnlyClassifier(ClassifierMixin, BaseEstimator):
         self : LabeledOnlyClassifier
             The fitted estimator.
         """
-        X, y = validate_data(
-            self,
-            X,
-            y,
-            accept_sparse=["csr", "csc"],
-            dtype=None,
-            ensure_all_finite=False,
-        )
-        mask = labeled_mask(y)
-        if not mask.any():
-            raise ValueError("y has no labelled rows: every label is -1 (unlabelled).")
-        rows = np.flatnonzero(mask)
-        # checked on the labelled rows only: -1 may sit among string labels
-        check_classification_targets(y[rows])
+        X, y, rows = _validate_labeled_rows(self, X, y)
         self.estimator_ = clone(self.estimator).fit(_safe_indexing(X, rows), y[rows])
         self.classes_ = self.estimator_.classes_
         return self

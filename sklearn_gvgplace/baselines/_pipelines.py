@@ -48,6 +48,8 @@ def _calibrated_svm(max_range, C, gamma, random_state):
     )
 
 
+# Duplicate on purpose: the three factories repeat the docstring entries of the
+# parameters they share, so each public function documents itself (numpydoc).
 def make_spcogvg_pipeline(
     *,
     pairwise_weight="auto",

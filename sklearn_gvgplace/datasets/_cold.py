@@ -586,6 +586,8 @@ def load_cold(
         positions, edges = gvg.positions, gvg.edges
         node_attrs = dict(gvg.node_attrs)
         node_attrs.update(category=categories, room=room_names)
+    # Duplicate on purpose: this loader and load_labeled_grid pass their own
+    # public parameters by name to the one scan step they share.
     return scanned_place_graph(
         positions,
         edges,

@@ -305,6 +305,7 @@ def load_labeled_grid(
         )
     node_attrs = dict(gvg.node_attrs)
     node_attrs.update(category=cat_names.astype(str), room_area=node_area)
+    # Duplicate on purpose: see the same call in _cold.load_cold.
     return scanned_place_graph(
         gvg.positions,
         gvg.edges,

@@ -151,15 +151,17 @@ def read_ros_map(yaml_path, *, mode=None, max_pixels=_io.DEFAULT_MAX_PIXELS):
 
     Examples
     --------
-    >>> import tempfile, pathlib
+    A 3 x 4 map image, written next to its YAML description:
+
     >>> import numpy as np
-    >>> from PIL import Image
-    >>> from sklearn_gvgplace.datasets import read_ros_map
-    >>> folder = pathlib.Path(tempfile.mkdtemp())
     >>> pixels = np.full((3, 4), 254, dtype=np.uint8)   # free
     >>> pixels[0] = 0                                     # occupied top row
     >>> pixels[2, 3] = 205                                # unknown
+    >>> import pathlib, tempfile
+    >>> from PIL import Image
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
     >>> Image.fromarray(pixels).save(folder / "map.png")
+    >>> from sklearn_gvgplace.datasets import read_ros_map
     >>> _ = (folder / "map.yaml").write_text(
     ...     "image: map.pgm\\nresolution: 0.5\\norigin: [-1.0, -1.0, 0.0]\\n"
     ...     "negate: 0\\noccupied_thresh: 0.65\\nfree_thresh: 0.196\\n")

@@ -16,6 +16,7 @@ from sklearn.base import clone
 from sklearn.metrics import confusion_matrix
 
 from .._graph import NodeTable
+from ..metrics._labeled import _labeled_rows
 from ..utils import UNLABELED, labeled_mask
 from ._real_maps import IPA_FILES, LABEL_SPACES, to_label_space
 
@@ -197,14 +198,7 @@ def score_map(y_true, y_pred, *, train_labels=None, classes=None):
     >>> s["stratified"]
     0.5
     """
-    y_true = np.asarray(y_true)
-    y_pred = np.asarray(y_pred)
-    if y_true.shape != y_pred.shape:
-        raise ValueError(
-            f"score_map: y_true has shape {y_true.shape}, y_pred {y_pred.shape}."
-        )
-    keep = labeled_mask(y_true)
-    t, p = y_true[keep], y_pred[keep]
+    t, p, _ = _labeled_rows(y_true, y_pred)
     if t.size == 0:
         raise ValueError("score_map: the test map has no labelled row.")
     present, counts = np.unique(t, return_counts=True)

@@ -142,23 +142,7 @@ def _node_labels(raster, rows, cols, radius_cells):
     return out
 
 
-def _extract(
-    occupied,
-    resolution=None,
-    origin=None,
-    labels=None,
-    *,
-    min_clearance=0.25,
-    spur_length=0.5,
-    prune_rounds=3,
-    merge_distance=0.2,
-    node_spacing=0.5,
-    min_speck_area=0.01,
-    label_radius=0.5,
-    unknown="occupied",
-    name="map",
-    class_names=None,
-):
+def _extract(occupied, resolution=None, origin=None, labels=None, **params):
     """`extract_gvg` that also returns the wall time of each stage (a dict)."""
     # Imported here: skan and scikit-image add ~0.5 s to the package import.
     from skan.csr import skeleton_to_csgraph
@@ -166,16 +150,23 @@ def _extract(
 
     timings = {}
     tic = time.perf_counter()
-    name = str(name)
+    # One set of defaults: those of the public signature.
+    unexpected = set(params) - set(extract_gvg.__kwdefaults__)
+    if unexpected:
+        raise TypeError(f"extract_gvg() got unexpected arguments {sorted(unexpected)}.")
+    params = {**extract_gvg.__kwdefaults__, **params}
+    name = str(params["name"])
+    unknown = params["unknown"]
+    class_names = params["class_names"]
     grid, obstacle = _as_grid(occupied, resolution, origin, unknown)
     res = grid.resolution
-    min_clearance = _check_number(min_clearance, "min_clearance")
-    spur_length = _check_number(spur_length, "spur_length")
-    prune_rounds = _check_number(prune_rounds, "prune_rounds", integer=True)
-    merge_distance = _check_number(merge_distance, "merge_distance")
-    node_spacing = _check_number(node_spacing, "node_spacing", positive=True)
-    min_speck_area = _check_number(min_speck_area, "min_speck_area")
-    label_radius = _check_number(label_radius, "label_radius")
+    min_clearance = _check_number(params["min_clearance"], "min_clearance")
+    spur_length = _check_number(params["spur_length"], "spur_length")
+    prune_rounds = _check_number(params["prune_rounds"], "prune_rounds", integer=True)
+    merge_distance = _check_number(params["merge_distance"], "merge_distance")
+    node_spacing = _check_number(params["node_spacing"], "node_spacing", positive=True)
+    min_speck_area = _check_number(params["min_speck_area"], "min_speck_area")
+    label_radius = _check_number(params["label_radius"], "label_radius")
     labels = _check_labels(labels, grid.shape, name)
 
     free_rows = np.flatnonzero(~obstacle.all(axis=1))

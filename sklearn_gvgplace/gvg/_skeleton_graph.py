@@ -23,6 +23,28 @@ def _next_pixel(indptr, indices, data, cur, prev):  # pragma: no cover - compile
 
 
 @numba.njit(cache=True)
+def _walk(
+    indptr, indices, data, deg, visited, pix, step, k, prev, cur, w, loop_start
+):  # pragma: no cover - compiled
+    """Append pixels from ``cur`` on to ``pix`` / ``step`` from index ``k``.
+
+    Stops after a pixel that is not of degree 2 (a branch's end), or after
+    ``loop_start`` (back at the start of a closed loop; -1 for a branch).
+    Returns the next free index.
+    """
+    while True:
+        pix[k] = cur
+        step[k] = w
+        k += 1
+        if deg[cur] != 2 or cur == loop_start:
+            return k
+        visited[cur] = True
+        nxt, w = _next_pixel(indptr, indices, data, cur, prev)
+        prev = cur
+        cur = nxt
+
+
+@numba.njit(cache=True)
 def _trace_branches(indptr, indices, data):  # pragma: no cover - compiled
     """Trace every branch of a symmetric pixel graph.
 
@@ -69,16 +91,9 @@ def _trace_branches(indptr, indices, data):  # pragma: no cover - compiled
             prev = u
             cur = v
             w = data[e]
-            while True:
-                pix[k] = cur
-                step[k] = w
-                k += 1
-                if deg[cur] != 2:
-                    break
-                visited[cur] = True
-                nxt, w = _next_pixel(indptr, indices, data, cur, prev)
-                prev = cur
-                cur = nxt
+            k = _walk(
+                indptr, indices, data, deg, visited, pix, step, k, prev, cur, w, -1
+            )
             nb += 1
             ptr[nb] = k
     # What is left of the degree-2 pixels forms closed loops.
@@ -93,16 +108,7 @@ def _trace_branches(indptr, indices, data):  # pragma: no cover - compiled
         prev = s
         cur = indices[a]
         w = data[a]
-        while True:
-            pix[k] = cur
-            step[k] = w
-            k += 1
-            if cur == s:
-                break
-            visited[cur] = True
-            nxt, w = _next_pixel(indptr, indices, data, cur, prev)
-            prev = cur
-            cur = nxt
+        k = _walk(indptr, indices, data, deg, visited, pix, step, k, prev, cur, w, s)
         nb += 1
         ptr[nb] = k
     return ptr[: nb + 1], pix[:k], step[:k]

@@ -8,7 +8,8 @@ from ..utils import labeled_mask
 __all__ = ["labeled_accuracy", "labeled_accuracy_score", "labeled_confusion_matrix"]
 
 
-def _labelled(y_true, y_pred, sample_weight):
+def _labeled_rows(y_true, y_pred, sample_weight=None):
+    """The rows of ``y_true != -1`` of both label arrays (and of the weights)."""
     y_true = np.asarray(y_true)
     y_pred = np.asarray(y_pred)
     if y_true.shape != y_pred.shape:
@@ -46,7 +47,7 @@ def labeled_accuracy_score(y_true, y_pred, *, sample_weight=None):
     >>> labeled_accuracy_score([1, 2, -1, -1], [1, 3, 1, 2])
     0.5
     """
-    y_true, y_pred, sample_weight = _labelled(y_true, y_pred, sample_weight)
+    y_true, y_pred, sample_weight = _labeled_rows(y_true, y_pred, sample_weight)
     if y_true.size == 0:
         return float("nan")
     return float(accuracy_score(y_true, y_pred, sample_weight=sample_weight))
@@ -61,7 +62,7 @@ def labeled_confusion_matrix(y_true, y_pred, *, labels=None, sample_weight=None)
     >>> labeled_confusion_matrix([1, 2, -1], [1, 1, 2], labels=[1, 2]).tolist()
     [[1, 0], [1, 0]]
     """
-    y_true, y_pred, sample_weight = _labelled(y_true, y_pred, sample_weight)
+    y_true, y_pred, sample_weight = _labeled_rows(y_true, y_pred, sample_weight)
     return confusion_matrix(y_true, y_pred, labels=labels, sample_weight=sample_weight)
 
 

@@ -11,7 +11,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..raycast._traversal import _insert_ray, _ray_first_hit
+from ..raycast._traversal import _insert_scan, _ray_first_hit
 from ..utils._deprecation import renamed_parameter
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MAX, P_MIN, P_MISS
 
@@ -44,6 +44,8 @@ def _fuse_nodes(
     a larger grid would only cost time. One buffer serves all nodes.
     """
     n_beams = ranges.shape[1]
+    beam = (max_range, resolution, free_on_no_return)
+    model = (l_occ, l_free, l_min, l_max)
     n_virtual = virtual_angles.shape[0]
     cos_v = np.cos(virtual_angles)
     sin_v = np.sin(virtual_angles)
@@ -87,26 +89,7 @@ def _fuse_nodes(
             j = i if k == indptr[i + 1] else indices[k]
             su = (positions[j, 0] - xmin) / resolution
             sv = (positions[j, 1] - ymin) / resolution
-            for b in range(n_beams):
-                r = ranges[j, b]
-                is_hit = r <= max_range
-                if not is_hit and not free_on_no_return:
-                    continue
-                t_end = (r if is_hit else max_range) / resolution
-                a = angles[j, b]
-                _insert_ray(
-                    grid,
-                    su,
-                    sv,
-                    math.cos(a),
-                    math.sin(a),
-                    t_end,
-                    is_hit,
-                    l_occ,
-                    l_free,
-                    l_min,
-                    l_max,
-                )
+            _insert_scan(grid, su, sv, ranges[j], angles[j], beam, model)
         su = (cx - xmin) / resolution
         sv = (cy - ymin) / resolution
         for b in range(n_virtual):

@@ -532,6 +532,8 @@ class GraphRegularizedSAEClassifier(
         R = check_ranges(X, max_range=self.max_range)
         return _fixed_layer(R, self.max_range, self.sort_beams)
 
+    # Duplicate on purpose: predict_proba and predict document the same
+    # parameters each (numpydoc), as scikit-learn's estimators do.
     def predict_proba(self, X):
         """Class probabilities of the softmax layer.
 

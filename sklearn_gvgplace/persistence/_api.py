@@ -211,6 +211,8 @@ def load_model(path):
     return _read(path, build=True)[0]
 
 
+# Duplicate on purpose: read_metadata repeats load_model's docstring entries
+# for the same path argument and errors, so each documents itself.
 def read_metadata(path):
     """The format information and user metadata of a model file.
 

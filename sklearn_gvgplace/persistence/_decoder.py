@@ -418,6 +418,8 @@ class Decoder:
         _check_loaded(obj)
         return obj
 
+    # Alike in shape on purpose: every _d_<kind> decoder checks its keys first
+    # and its loaded object last (the grammar in persistence/__init__).
     def _d_torch_module(self, node, depth):
         self._keys(
             node,

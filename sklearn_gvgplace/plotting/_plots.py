@@ -105,8 +105,6 @@ def plot_place_graph(
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> from sklearn_gvgplace import PlaceGraph
     >>> from sklearn_gvgplace.plotting import plot_place_graph
     >>> ax = plot_place_graph(PlaceGraph([[0, 0], [1, 0]], [[0, 1]], labels=[3, 1]))
@@ -169,8 +167,6 @@ def plot_scan(graph, node, ax=None, *, show_grid=True, max_range=None):
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> import numpy as np
     >>> from sklearn_gvgplace import PlaceGraph
     >>> from sklearn_gvgplace.plotting import plot_scan
@@ -235,8 +231,6 @@ def plot_layers(layered, map_id=None, *, axes=None, grid=None, node_size=8):
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> import numpy as np
     >>> from sklearn_gvgplace import MultiLayerGVGTransformer, NodeTable, PlaceGraph
     >>> from sklearn_gvgplace.plotting import plot_layers
@@ -290,16 +284,16 @@ def plot_fused_scan(layered, layer, node, ax=None):
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
+    The fused scan of the middle one of three nodes that see walls 1 m away:
+
     >>> import numpy as np
     >>> from sklearn_gvgplace import MultiLayerGVGTransformer, NodeTable, PlaceGraph
     >>> from sklearn_gvgplace.plotting import plot_fused_scan
-    >>> g = PlaceGraph([[0, 0], [1, 0], [2, 0]], [[0, 1], [1, 2]],
-    ...                scans=np.full((3, 180), 2.0))
-    >>> layered = MultiLayerGVGTransformer(n_layers=2).fit_transform(
-    ...     NodeTable.from_graphs([g]))
-    >>> ax = plot_fused_scan(layered, 1, 0)
+    >>> corridor = PlaceGraph([[0, 0], [1, 0], [2, 0]], [[0, 1], [1, 2]],
+    ...                       scans=np.full((3, 180), 1.0))
+    >>> ax = plot_fused_scan(
+    ...     MultiLayerGVGTransformer(n_layers=2).fit_transform(
+    ...         NodeTable.from_graphs([corridor])), 1, 0)
     """
     if not 1 <= layer < layered.n_layers:
         raise ValueError(

@@ -9,15 +9,6 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = [
-    "PRETRAINED_FILE",
-    "adapt_to_map",
-    "build_pretrained",
-    "load_pretrained",
-    "pretrained_report",
-    "pretrained_training_maps",
-]
-
 #: File name of the shipped model inside the package.
 PRETRAINED_FILE = "gvgplace-default.safetensors"
 _REPORT_FILE = "gvgplace-default.report.json"

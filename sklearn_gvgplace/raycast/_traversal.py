@@ -62,6 +62,17 @@ def _clip_to_grid(H, W, su, sv, du, dv, t_end):
     return t0, t1
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _axis_steps(cell, start, direction):
+    """Along one axis: step (-1, 0, 1), parameter between boundary crossings,
+    and parameter of the first crossing after ``cell`` (from ``start``)."""
+    if direction > 0.0:
+        return 1, 1.0 / direction, (cell + 1.0 - start) / direction
+    if direction < 0.0:
+        return -1, -1.0 / direction, (cell - start) / direction
+    return 0, np.inf, np.inf
+
+
 @njit(cache=True, nogil=True)
 def _traversal_start(H, W, su, sv, du, dv, t0):
     """First cell and crossing parameters of a ray entering the grid at ``t0``.
@@ -81,30 +92,8 @@ def _traversal_start(H, W, su, sv, du, dv, t0):
     # the edge cell.
     c = min(max(c, 0), W - 1)
     b = min(max(b, 0), H - 1)
-    if du > 0.0:
-        sx = 1
-        dtx = 1.0 / du
-        tmx = (c + 1.0 - su) / du
-    elif du < 0.0:
-        sx = -1
-        dtx = -1.0 / du
-        tmx = (c - su) / du
-    else:
-        sx = 0
-        dtx = np.inf
-        tmx = np.inf
-    if dv > 0.0:
-        sy = 1
-        dty = 1.0 / dv
-        tmy = (b + 1.0 - sv) / dv
-    elif dv < 0.0:
-        sy = -1
-        dty = -1.0 / dv
-        tmy = (b - sv) / dv
-    else:
-        sy = 0
-        dty = np.inf
-        tmy = np.inf
+    sx, dtx, tmx = _axis_steps(c, su, du)
+    sy, dty, tmy = _axis_steps(b, sv, dv)
     # Entering from outside, rounding of the entry point can put a crossing
     # before the entry (by a lot when the ray is nearly parallel to that axis):
     # it then happens at the entry.
@@ -233,6 +222,8 @@ def _insert_ray(log_odds, su, sv, du, dv, t_end, is_hit, l_occ, l_free, l_min, l
     idx = (H - 1 - b) * W + c
     srow = -sy * W
     t = t0
+    # Duplicate on purpose: the column and row branches mirror each other; a
+    # helper for them would cost a call per crossed cell in this innermost loop.
     while True:
         if tmx < tmy - _TIE_EPS:
             if tmx > t_stop:
@@ -280,6 +271,40 @@ def _insert_ray(log_odds, su, sv, du, dv, t_end, is_hit, l_occ, l_free, l_min, l
         _clamped_add(flat, idx, l_occ, l_min, l_max)
     elif t < t_end:
         _clamped_add(flat, idx, l_free, l_min, l_max)
+
+
+@njit(cache=True, nogil=True)
+def _insert_scan(log_odds, su, sv, ranges, angles, beam, log_odds_model):
+    """Insert one scan, taken at grid point ``(su, sv)``, into ``log_odds``.
+
+    ``beam`` is ``(max_range, resolution, free_on_no_return)``: a beam without
+    return (``inf`` or beyond ``max_range``) clears its cells up to
+    ``max_range`` when ``free_on_no_return``, and is skipped otherwise.
+    ``log_odds_model`` is ``(l_occ, l_free, l_min, l_max)`` of
+    :func:`_insert_ray`.
+    """
+    max_range, resolution, free_on_no_return = beam
+    l_occ, l_free, l_min, l_max = log_odds_model
+    for j in range(ranges.shape[0]):
+        rng = ranges[j]
+        is_hit = rng <= max_range and rng < np.inf
+        if not is_hit and not free_on_no_return:
+            continue
+        t_end = (rng if is_hit else max_range) / resolution
+        a = angles[j]
+        _insert_ray(
+            log_odds,
+            su,
+            sv,
+            math.cos(a),
+            math.sin(a),
+            t_end,
+            is_hit,
+            l_occ,
+            l_free,
+            l_min,
+            l_max,
+        )
 
 
 @njit(cache=True, parallel=True)
@@ -366,27 +391,13 @@ def _integrate_scans_kernel(
     """
     n, k = ranges.shape
     shared = angles.shape[0] == 1
+    beam = (max_range, resolution, True)
+    model = (l_occ, l_free, l_min, l_max)
     for i in range(n):
         su = (positions[i, 0] - ox) / resolution
         sv = (positions[i, 1] - oy) / resolution
-        for j in range(k):
-            a = angles[0, j] if shared else angles[i, j]
-            rng = ranges[i, j]
-            is_hit = rng <= max_range and rng < np.inf
-            t_end = (rng if is_hit else max_range) / resolution
-            _insert_ray(
-                log_odds,
-                su,
-                sv,
-                math.cos(a),
-                math.sin(a),
-                t_end,
-                is_hit,
-                l_occ,
-                l_free,
-                l_min,
-                l_max,
-            )
+        row = angles[0] if shared else angles[i]
+        _insert_scan(log_odds, su, sv, ranges[i], row, beam, model)
 
 
 # --------------------------------------------------------------------------

@@ -56,15 +56,7 @@ def unlabeled_mask(y):
 
 
 def labeled_mask(y):
-    """Which rows of ``y`` are labelled: the complement of :func:`unlabeled_mask`.
-
-    Parameters
-    ----------
-    y : array-like of shape (n_samples,)
-
-    Returns
-    -------
-    mask : ndarray of bool, shape (n_samples,)
+    """Which rows of ``y`` are labelled: ``~unlabeled_mask(y)``, the same rule.
 
     Examples
     --------

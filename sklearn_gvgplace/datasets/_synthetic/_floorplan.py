@@ -101,6 +101,7 @@ MIX_END = {"lab": 2.0, "meeting": 2.0, "double_office": 0.4}
 #: it is clipped to the kind's range in ``ROOM_TYPES`` (single offices mostly
 #: 10-16 m^2, double offices 21-27, meeting rooms 20-60 with a tail to 100,
 #: labs 60-130 with a tail to 200).
+#: (Rows alike in shape on purpose: this is a data table, one kind a row.)
 REAL_AREAS = {
     "office": (12.5, 0.22),
     "double_office": (24.0, 0.12),
