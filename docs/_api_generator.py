@@ -103,6 +103,7 @@ SECTIONS = [
                 ["load_labeled_grid", "LABELED_GRID_CODES", "MOZOS_CLASS_NAMES"],
             ),
             ("CARMEN logs", ["read_carmen_log", "CarmenLog", "assign_nearest_scans"]),
+            ("The paper's training maps", ["paper_train_maps"]),
         ],
     ),
     (
@@ -254,6 +255,31 @@ SECTIONS = [
                 "Figures",
                 ["plot_place_graph", "plot_scan", "plot_layers", "plot_fused_scan"],
             )
+        ],
+    ),
+    (
+        "sklearn_gvgplace.utils",
+        "``sklearn_gvgplace.utils``: one definition of each shared concept",
+        "The rules every estimator of the package follows, for code that extends "
+        "it: which rows are unlabelled, what a valid graph or laser range is, and "
+        "the sensor's constants. See :doc:`changelog` for the inconsistencies "
+        "these replaced.",
+        [
+            ("Unlabelled rows", ["unlabeled_mask", "labeled_mask", "UNLABELED"]),
+            (
+                "Graphs",
+                [
+                    "check_graph",
+                    "symmetric_csr",
+                    "induced_edges",
+                    "GraphNotRequestedWarning",
+                ],
+            ),
+            ("Laser ranges", ["check_ranges"]),
+            (
+                "Sensor constants",
+                ["DEFAULT_MAX_RANGE", "P_HIT", "P_MISS", "P_MIN", "P_MAX"],
+            ),
         ],
     ),
 ]
