@@ -113,6 +113,91 @@ class OneBatchIterator:
         yield ds.X, (ds.y, ds.index)
 
 
+class NeighborhoodBatchIterator:
+    """Mini-batches of graph neighbourhoods that cover every row once an epoch.
+
+    Each epoch visits the graph's connected components in a random order,
+    each breadth first from a random root, and cuts that visiting order into
+    consecutive batches of ``batch_size`` rows: a batch is a few patches of
+    neighbouring nodes, so most of its rows' edges lie inside it (with random
+    batches of b out of n rows an edge falls inside with probability about
+    (b / n)^2, and the graph term of eq. 6 is mostly zero, now and then huge).
+
+    Every batch is yielded with the epoch's graph scale, the total weight of
+    the graph over the weight of the edges inside the epoch's batches: the
+    epoch's batch terms then add up to the full graph term, as in
+    Cluster-GCN's partitioning (Chiang et al. 2019).
+
+    Parameters
+    ----------
+    dataset : RowDataset
+    batch_size : int
+    graph : _GraphEdges
+        The graph of the rows.
+    generator : torch.Generator
+        Seeds the roots and the order of the components.
+    """
+
+    def __init__(self, dataset, batch_size, graph, generator, **kwargs):
+        import scipy.sparse as sp
+
+        self.dataset = dataset
+        self.batch_size = int(batch_size)
+        self.generator = generator
+        n = len(dataset)
+        rows = graph.rows.cpu().numpy()
+        cols = graph.cols.cpu().numpy()
+        weights = graph.weights.double().cpu().numpy()
+        self._rows, self._cols, self._weights = rows, cols, weights
+        self._total = float(weights.sum())
+        self._adjacency = sp.csr_array(
+            (np.ones(2 * rows.size), (np.r_[rows, cols], np.r_[cols, rows])),
+            shape=(n, n),
+        )
+        self._n_components, self._component = sp.csgraph.connected_components(
+            self._adjacency, directed=False
+        )
+
+    def __len__(self):
+        return -(-len(self.dataset) // self.batch_size)
+
+    def _epoch_order(self):
+        """Rows in the order of one epoch: components shuffled, each BFS."""
+        from scipy.sparse.csgraph import breadth_first_order
+
+        seed = int(torch.randint(2**31 - 1, (1,), generator=self.generator))
+        rng = np.random.default_rng(seed)
+        members = np.argsort(self._component, kind="stable")
+        starts = np.searchsorted(
+            self._component[members], np.arange(self._n_components)
+        )
+        sizes = np.diff(np.r_[starts, members.size])
+        parts = []
+        for c in rng.permutation(self._n_components):
+            nodes = members[starts[c] : starts[c] + sizes[c]]
+            root = nodes[rng.integers(nodes.size)]
+            if nodes.size == 1:
+                parts.append(nodes)
+            else:
+                parts.append(
+                    breadth_first_order(self._adjacency, root, directed=False)[0]
+                )
+        return np.concatenate(parts) if parts else np.empty(0, dtype=np.int64)
+
+    def __iter__(self):
+        order = self._epoch_order()
+        batch_of = np.empty(order.size, dtype=np.int64)
+        batch_of[order] = np.arange(order.size) // self.batch_size
+        inside = batch_of[self._rows] == batch_of[self._cols]
+        within = float(self._weights[inside].sum())
+        scale = self._total / within if within > 0 else 0.0
+        ds = self.dataset
+        scale = torch.tensor(scale, dtype=torch.float64)
+        for start in range(0, order.size, self.batch_size):
+            index = torch.as_tensor(order[start : start + self.batch_size])
+            yield ds.X[index], (ds.y[index], ds.index[index], scale)
+
+
 class ReconstructionLoss(nn.Module):
     """``(1 / n) * ||X - X_hat||_F^2``: eq. 4 averaged over the rows."""
 
@@ -127,10 +212,11 @@ class FineTuneLoss(nn.Module):
     ``J_label`` is the mean cross-entropy over the labelled rows of the
     batch (target ``-1`` = unlabelled); a batch without a labelled row gives
     0, not NaN. ``J_graph = lambda / n * sum s_ij ||h_i - h_j||^2`` over the
-    entries of the graph with both ends in the batch; for a mini-batch of b
-    rows out of n it is multiplied by ``n (n - 1) / (b (b - 1))``, the
+    entries of the graph with both ends in the batch; for a random mini-batch
+    of b rows out of n it is multiplied by ``n (n - 1) / (b (b - 1))``, the
     inverse probability that an entry falls inside a random batch, so that
-    its expectation is the full-batch term. The graph is attached with
+    its expectation is the full-batch term; a neighbourhood batch carries its
+    own scale (:class:`NeighborhoodBatchIterator`). The graph is attached with
     :meth:`set_graph` (never through skorch's ``fit_params``, which skorch
     would also hand to ``forward`` and to the train split).
     """
@@ -149,7 +235,10 @@ class FineTuneLoss(nn.Module):
 
     def forward(self, y_pred, y_true):
         logits, h = y_pred
-        target, index = y_true
+        # (targets, row ids) of a random batch; neighbourhood batches also
+        # carry their epoch's graph scale (NeighborhoodBatchIterator).
+        target, index = y_true[0], y_true[1]
+        batch_scale = y_true[2] if len(y_true) > 2 else None
         labelled = target >= 0
         if bool(labelled.any()):
             weight = self.class_weight
@@ -168,6 +257,8 @@ class FineTuneLoss(nn.Module):
             b = h.shape[0]
             if b == n:
                 graph_loss = self.graph.weighted_sum(h)
+            elif batch_scale is not None:
+                graph_loss = batch_scale.to(h.dtype) * self.graph.weighted_sum(h, index)
             elif b > 1:
                 scale = n * (n - 1) / (b * (b - 1))
                 graph_loss = scale * self.graph.weighted_sum(h, index)

@@ -25,6 +25,7 @@ from ._modules import (
     LBFGS_HISTORY_SIZE,
     LBFGS_ITER_PER_EPOCH,
     FineTuneLoss,
+    NeighborhoodBatchIterator,
     OneBatchIterator,
     ReconstructionLoss,
     RowDataset,
@@ -167,10 +168,20 @@ class GraphRegularizedSAEClassifier(
         L2 penalty ``weight_decay / 2 * sum ||W||^2`` on the weights (not the
         biases), added to every loss.
     batch_size : int or None, default=None
-        None = full batch (exact graph term). With Adam and a mini-batch, the
-        graph term of a batch uses the graph entries with both ends in the
-        batch, reweighted so that its expectation is the full term; full
-        batch is recommended.
+        None = full batch (exact graph term). With Adam, mini-batches of this
+        many rows (see ``batch_sampling``); the graph term of a batch uses
+        the graph entries with both ends in the batch, reweighted so that the
+        batches add up to the full term.
+    batch_sampling : {"neighborhood", "random"}, default="neighborhood"
+        How Adam's fine-tuning mini-batches are drawn when a graph is given:
+        ``"neighborhood"`` cuts a breadth-first visit of the graph (random
+        roots, components in random order) into batches, so that each batch
+        holds patches of neighbouring nodes and most of their edges, and
+        every row is seen once an epoch; ``"random"`` shuffles the rows, so
+        that a batch of b out of n rows holds a fraction of about (b / n)^2
+        of the edges and the graph term is mostly zero, now and then
+        ``(n / b)^2`` times one edge. Pretraining (no graph) and full batches
+        are not affected.
     random_state : int, RandomState instance or None, default=None
         Seeds the weight initialisation and the mini-batch shuffling. A fixed
         value gives identical predictions on CPU, across processes, for the
@@ -273,6 +284,7 @@ class GraphRegularizedSAEClassifier(
         "learning_rate": [Interval(Real, 0, None, closed="neither"), None],
         "weight_decay": [Interval(Real, 0, None, closed="left")],
         "batch_size": [Interval(Integral, 1, None, closed="left"), None],
+        "batch_sampling": [StrOptions({"neighborhood", "random"})],
         "random_state": ["random_state"],
         "device": [str, torch.device],
         "torch_num_threads": [Interval(Integral, 1, None, closed="left"), None],
@@ -293,6 +305,7 @@ class GraphRegularizedSAEClassifier(
         learning_rate=None,
         weight_decay=1e-5,
         batch_size=None,
+        batch_sampling="neighborhood",
         random_state=None,
         device="cpu",
         torch_num_threads=None,
@@ -309,6 +322,7 @@ class GraphRegularizedSAEClassifier(
         self.learning_rate = learning_rate
         self.weight_decay = weight_decay
         self.batch_size = batch_size
+        self.batch_sampling = batch_sampling
         self.random_state = random_state
         self.device = device
         self.torch_num_threads = torch_num_threads
@@ -340,8 +354,13 @@ class GraphRegularizedSAEClassifier(
             )
         return [int(s) for s in sizes]
 
-    def _make_net(self, module, criterion, epochs, n_samples, generator, **kwargs):
-        """A private skorch net over ``module`` (shared, not copied)."""
+    def _make_net(
+        self, module, criterion, epochs, n_samples, generator, graph=None, **kwargs
+    ):
+        """A private skorch net over ``module`` (shared, not copied).
+
+        ``graph`` (a _GraphEdges) lets mini-batches follow the graph.
+        """
         lr = self.learning_rate
         if lr is None:
             lr = _DEFAULT_LEARNING_RATE[self.optimizer]
@@ -358,6 +377,13 @@ class GraphRegularizedSAEClassifier(
             full_batch = self.batch_size is None or self.batch_size >= n_samples
         if full_batch:
             batching = dict(batch_size=-1, iterator_train=OneBatchIterator)
+        elif graph is not None and self.batch_sampling == "neighborhood":
+            batching = dict(
+                batch_size=int(self.batch_size),
+                iterator_train=NeighborhoodBatchIterator,
+                iterator_train__graph=graph,
+                iterator_train__generator=generator,
+            )
         else:
             batching = dict(
                 batch_size=int(self.batch_size),
@@ -488,6 +514,7 @@ class GraphRegularizedSAEClassifier(
                 generator,
                 criterion__lambda_graph=float(self.lambda_graph),
                 criterion__class_weight=self._class_weights(targets),
+                graph=edges,
                 record_parts=True,
             )
             net.initialize()
@@ -504,6 +531,9 @@ class GraphRegularizedSAEClassifier(
             # Keep no training data or optimiser state in the fitted net, and
             # evaluate in float64 (batch-independent predictions).
             net.criterion_.set_graph(None)
+            if "iterator_train__graph" in vars(net):
+                # Not through set_params: skorch refuses iterator arguments.
+                vars(net)["iterator_train__graph"] = None
             net.criterion_.last_parts = None
             net.optimizer_.state.clear()
             net.module_.double()

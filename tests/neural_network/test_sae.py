@@ -397,3 +397,90 @@ def test_class_weight_is_validated():
     X, y = np.ones((4, 3)), np.array([0, 1, 0, 1])
     with pytest.raises(ValueError, match="class_weight"):
         GraphRegularizedSAEClassifier(class_weight="inverse").fit(X, y)
+
+
+# ------------------------------------------------------ neighbourhood batches
+def _iterator(n, edges, batch_size, seed=0):
+    from sklearn_gvgplace.neural_network._graph_loss import _GraphEdges
+    from sklearn_gvgplace.neural_network._modules import (
+        NeighborhoodBatchIterator,
+        RowDataset,
+    )
+    from sklearn_gvgplace.utils import check_graph, symmetric_csr
+
+    edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    S = symmetric_csr(n, edges[:, 0], edges[:, 1], np.arange(1.0, len(edges) + 1))
+    graph = _GraphEdges(check_graph(S, n))
+    data = RowDataset(torch.arange(n, dtype=torch.float32)[:, None], torch.zeros(n))
+    return NeighborhoodBatchIterator(
+        data, batch_size, graph, torch.Generator().manual_seed(seed)
+    ), S
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.integers(1, 40).flatmap(
+        lambda n: st.tuples(
+            st.just(n),
+            st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1))),
+            st.integers(1, 12),
+        )
+    )
+)
+def test_neighborhood_batches_cover_every_row_once_with_the_epoch_scale(case):
+    n, edges, batch_size = case
+    edges = [(a, b) for a, b in edges if a != b]
+    it, S = _iterator(n, edges, batch_size)
+    for _ in range(2):  # two epochs, two orders
+        batches = list(it)
+        assert len(batches) == len(it)
+        rows = np.concatenate([idx.numpy() for _, (_, idx, _) in batches])
+        assert sorted(rows.tolist()) == list(range(n))
+        assert all(len(idx) <= batch_size for _, (_, idx, _) in batches)
+        batch_of = np.empty(n, dtype=int)
+        for k, (_, (_, idx, _)) in enumerate(batches):
+            batch_of[idx.numpy()] = k
+        upper = sp.triu(S, k=1).tocoo()
+        within = upper.data[batch_of[upper.row] == batch_of[upper.col]].sum()
+        expected = upper.data.sum() / within if within > 0 else 0.0
+        for X, (_, idx, scale) in batches:
+            np.testing.assert_array_equal(X[:, 0].numpy(), idx.numpy())
+            assert float(scale) == pytest.approx(expected)
+
+
+def test_neighborhood_batches_keep_most_edges_of_a_corridor():
+    n = 1000
+    it, _ = _iterator(n, [(i, i + 1) for i in range(n - 1)], 50)
+    batches = list(it)
+    scale = float(batches[0][1][2])
+    # 20 batches of a chain cut at most 19 of its 999 edges
+    assert 1.0 <= scale <= 999 / 980
+    # a random batch of 50 of 1000 nodes would hold ~ 2.5 of the edges
+    inside = sum(
+        int(np.isin(idx.numpy() + 1, idx.numpy()).sum()) for _, (_, idx, _) in batches
+    )
+    assert inside >= 980
+
+
+def test_adam_neighborhood_batches_train_with_the_graph_and_save(tmp_path):
+    from sklearn_gvgplace.persistence import load_model, save_model
+
+    X, y = make_scans(n=60)
+    y = y.copy()
+    y[::3] = -1
+    params = {**FAST, "optimizer": "adam", "batch_size": 8, "finetune_epochs": 3}
+    a = GraphRegularizedSAEClassifier(**params).fit(X, y, graph=chain(len(y)))
+    b = GraphRegularizedSAEClassifier(**params).fit(X, y, graph=chain(len(y)))
+    assert min(a.history_["finetune_graph_loss"]) > 0
+    np.testing.assert_array_equal(a.predict_proba(X), b.predict_proba(X))
+    rand = GraphRegularizedSAEClassifier(**params, batch_sampling="random")
+    rand.fit(X, y, graph=chain(len(y)))
+    assert not np.array_equal(rand.predict_proba(X), a.predict_proba(X))
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = save_model(a, Path(tmp) / "sae.safetensors")
+        np.testing.assert_array_equal(
+            load_model(path).predict_proba(X), a.predict_proba(X)
+        )
