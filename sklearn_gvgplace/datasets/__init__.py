@@ -17,6 +17,7 @@ from ._synthetic._buildings import (
     ALL_BUILDING_STYLES,
     ARTEFACT_KINDS,
     BUILDING_STYLES,
+    GENERATOR_VERSION,
     make_buildings,
     make_office_building,
 )
@@ -25,6 +26,7 @@ __all__ = [
     "ALL_BUILDING_STYLES",
     "ARTEFACT_KINDS",
     "BUILDING_STYLES",
+    "GENERATOR_VERSION",
     "COLD_CATEGORIES",
     "COLD_PAPER_CLASSES",
     "LABELED_GRID_CODES",

@@ -11,7 +11,9 @@ five styles to scanned-looking maps (``furniture``, ``artefacts``,
 per building (``variety="realistic"``), in parallel if asked (``n_jobs``).
 """
 
+import inspect
 import numbers
+import os
 import warnings
 
 import numpy as np
@@ -21,6 +23,7 @@ from sklearn.utils._param_validation import Interval, StrOptions, validate_param
 
 from ..._graph import PAPER_CLASS_NAMES, OccupancyGrid
 from ...utils._sensor import DEFAULT_MAX_RANGE
+from .._cache import BuildingCache, json_key
 from .._grid_geometry import small_obstacles
 from .._scans import scanned_place_graph
 from ._artefacts import ARTEFACT_KINDS, apply_artefacts, check_artefacts
@@ -41,6 +44,7 @@ __all__ = [
     "ALL_BUILDING_STYLES",
     "ARTEFACT_KINDS",
     "BUILDING_STYLES",
+    "GENERATOR_VERSION",
     "make_buildings",
     "make_office_building",
 ]
@@ -59,6 +63,15 @@ ALL_BUILDING_STYLES = BUILDING_STYLES + ("ring", "open_plan", "double_loaded")
 VARIETIES = ("styles", "realistic")
 
 _SEED_MAX = np.iinfo(np.int32).max
+
+#: Version of the buildings this generator makes. Bump it with every change
+#: that makes a different building from the same arguments (floor plans,
+#: furniture, artefacts, GVG extraction, ray casting, the draws of
+#: ``variety="realistic"``, ...): the dataset cache (``cache_dir``) keys every
+#: file on it and serves only files of the current version.
+#: ``tests/datasets/test_cache.py`` holds a fingerprint of a few buildings
+#: that fails when their output changes, as a reminder.
+GENERATOR_VERSION = 1
 
 
 def _keepouts(plan, k, res):
@@ -234,6 +247,7 @@ def _clear_specks_at_nodes(grid, labels, raster, positions, radius=0.3):
         "gvg_params": [dict, None],
         "random_state": ["random_state"],
         "name": [str, None],
+        "cache_dir": [str, os.PathLike, None],
     },
     prefer_skip_nested_validation=True,
 )
@@ -253,6 +267,7 @@ def make_office_building(
     gvg_params=None,
     random_state=None,
     name=None,
+    cache_dir=None,
 ):
     """Make a synthetic office building: its GVG with simulated laser scans.
 
@@ -370,6 +385,11 @@ def make_office_building(
         the building the same int gives without them.
     name : str, default=None
         Name of the map; defaults to ``"office-<style>"``.
+    cache_dir : str or path-like, default=None
+        Folder of a dataset cache (see :func:`make_buildings`): the building
+        is loaded from there if it was made before with the same arguments
+        (and :data:`GENERATOR_VERSION`), else made and stored there. Needs an
+        int ``random_state``. None makes the building without a cache.
 
     Returns
     -------
@@ -416,6 +436,10 @@ def make_office_building(
     >>> bool((s.label_raster[s.grid.occupied] == 0).all())
     True
     """
+    if cache_dir is not None:
+        # Every argument but the folder keys the building.
+        params = {k: v for k, v in locals().items() if k not in ("style", "cache_dir")}
+        return _cached_building(cache_dir, style, params)
     from ...gvg import extract_gvg
 
     check_artefacts(artefacts)
@@ -483,6 +507,39 @@ def make_office_building(
     )
 
 
+def _cache_key(style, params):
+    """The dataset-cache key of ``make_office_building(style, **params)``.
+
+    Every argument of :func:`make_office_building` (defaults filled in, so
+    a building keys the same however it was asked for) and the generator's
+    version.
+    """
+    bound = inspect.signature(make_office_building).bind(style, **params)
+    bound.apply_defaults()
+    arguments = dict(bound.arguments)
+    arguments.pop("cache_dir")
+    seed = arguments["random_state"]
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
+        raise ValueError(
+            "make_office_building: cache_dir needs an int random_state (the "
+            f"same int makes the same building), got {seed!r}."
+        )
+    return {
+        "name": arguments["name"] or "office",
+        "generator": "make_office_building",
+        "generator_version": GENERATOR_VERSION,
+        "arguments": json_key(arguments, "make_office_building's arguments"),
+    }
+
+
+def _cached_building(cache_dir, style, params):
+    cache = BuildingCache(cache_dir)
+    keys = [_cache_key(style, params)]
+    cached = cache.load_all(keys)
+    made = [make_office_building(style, **params)] if cached[0] is None else []
+    return cache.store_missing(keys, cached, made)[0]
+
+
 def _realistic_params(seed, scale):
     """The style and keyword arguments of a building of ``variety="realistic"``.
 
@@ -535,11 +592,19 @@ def _make_one(style, params):
         "variety": [StrOptions(set(VARIETIES)), None],
         "scale": [Interval(numbers.Real, 0.2, 3.0, closed="both")],
         "random_state": ["random_state"],
+        "cache_dir": [str, os.PathLike, None],
     },
     prefer_skip_nested_validation=False,
 )
 def make_buildings(
-    n_buildings=6, *, n_jobs=None, variety=None, scale=1.0, random_state=0, **kwargs
+    n_buildings=6,
+    *,
+    n_jobs=None,
+    variety=None,
+    scale=1.0,
+    random_state=0,
+    cache_dir=None,
+    **kwargs,
 ):
     """Make a varied set of synthetic office buildings with distinct names.
 
@@ -584,6 +649,21 @@ def make_buildings(
         ``variety="realistic"`` the centre of the drawn sizes.
     random_state : int, RandomState instance or None, default=0
         Seeds the buildings; the default gives the same set every time.
+    cache_dir : str or path-like, default=None
+        Folder of a dataset cache, so that a second run loads the buildings
+        instead of making them again. Every building made is stored there as
+        one ``.npz`` file (no pickle; see :doc:`/data_formats`), keyed by
+        :data:`GENERATOR_VERSION` and every argument that makes it (style,
+        the drawn variety, ``scale``, its seed, ``**kwargs``, ...); a
+        building found there under its key is loaded, bit for bit the one
+        made, the others are made (with ``n_jobs``) and stored. A file of
+        another version or key is never served; one that cannot be read
+        (truncated, corrupt) is made again with a :class:`UserWarning`
+        naming it. The folder is created if missing; one that cannot be
+        written gives a :class:`UserWarning` and the buildings are made
+        without being stored (a read-only cache still serves what it holds).
+        Processes may share the folder: files are written whole, through a
+        temporary file and a rename. None (default) uses no cache.
     **kwargs : dict
         Further keyword arguments of :func:`make_office_building`
         (``resolution``, ``noise_std``, ``clutter``, ``furniture``,
@@ -625,6 +705,11 @@ def make_buildings(
     rs = check_random_state(random_state)
     seeds = rs.randint(_SEED_MAX, size=int(n_buildings)).tolist()
     jobs = _plan_buildings(n_buildings, seeds, variety, scale, kwargs)
+    if cache_dir is not None:
+        cache = BuildingCache(cache_dir)
+        keys = [_cache_key(style, params) for style, params in jobs]
+        cached = cache.load_all(keys)
+        jobs = [job for job, graph in zip(jobs, cached) if graph is None]
     if n_jobs is None or n_jobs == 1:
         graphs = [_make_one(style, params) for style, params in jobs]
     else:
@@ -633,6 +718,8 @@ def make_buildings(
         graphs = Parallel(n_jobs=n_jobs)(
             delayed(_make_one)(style, params) for style, params in jobs
         )
+    if cache_dir is not None:
+        graphs = cache.store_missing(keys, cached, graphs)
     for g in graphs:
         present = set(np.unique(g.labels).tolist())
         for c in sorted(set(PAPER_CLASS_NAMES) - present):
