@@ -65,8 +65,32 @@ def graph_to_npz_bytes(graph, extra=None):
     }
     text = json.dumps(header, sort_keys=True, allow_nan=False)
     arrays[_HEADER] = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)
+    return _npz_bytes(arrays)
+
+
+def _npz_bytes(arrays):
+    """An npz file as ``np.savez`` writes it, compressed where that pays.
+
+    The scans and the other float arrays (noisy ranges) shrink by a few per
+    cent at most and would cost most of the time to compress and to load, so
+    they are stored as they are; the rasters and the other integer, bool and
+    string arrays are deflated (level 1: nearly the size of level 6, several
+    times faster). A fixed time stamp makes the bytes a function of the
+    arrays.
+    """
     buffer = io.BytesIO()
-    np.savez_compressed(buffer, **arrays)
+    with zipfile.ZipFile(buffer, "w", allowZip64=True) as zf:
+        for key, value in arrays.items():
+            member = io.BytesIO()
+            np.lib.format.write_array(member, np.asarray(value), allow_pickle=False)
+            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            floats = value.dtype.kind in "fc"
+            zf.writestr(
+                info,
+                member.getbuffer(),
+                compress_type=zipfile.ZIP_STORED if floats else zipfile.ZIP_DEFLATED,
+                compresslevel=None if floats else 1,
+            )
     return buffer.getvalue()
 
 

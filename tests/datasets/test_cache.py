@@ -107,9 +107,16 @@ def _truncate(path):
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
 
 
-def _garbage(path):
+def _garbage(path, where=100):
     data = bytearray(path.read_bytes())
-    data[100:4000] = np.random.default_rng(0).bytes(3900)
+    data[where : where + 3900] = np.random.default_rng(0).bytes(3900)
+    path.write_bytes(bytes(data))
+
+
+def _flipped_bit_in_the_scans(path):
+    # The scans are stored uncompressed: only the members' CRCs catch this.
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x10
     path.write_bytes(bytes(data))
 
 
@@ -118,10 +125,11 @@ def _garbage(path):
     [
         _truncate,
         _garbage,
+        _flipped_bit_in_the_scans,
         lambda p: p.write_bytes(b""),
         lambda p: p.write_bytes(b"\x80\x04 a pickle"),
     ],
-    ids=["truncated", "garbage", "empty", "pickle"],
+    ids=["truncated", "garbage", "flipped-bit", "empty", "pickle"],
 )
 def test_a_damaged_file_warns_and_is_made_again(tmp_path, reference, damage):
     make_buildings(1, cache_dir=tmp_path, **SMALL)
