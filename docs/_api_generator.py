@@ -85,7 +85,10 @@ SECTIONS = [
         "``sklearn_gvgplace.datasets``: synthetic buildings and real-data loaders",
         "See :doc:`data_formats`.",
         [
-            ("Synthetic buildings", ["make_office_building", "make_buildings"]),
+            (
+                "Synthetic buildings",
+                ["make_office_building", "make_buildings", "GENERATOR_VERSION"],
+            ),
             ("ROS maps", ["read_ros_map", "RosMap"]),
             (
                 "COLD",
