@@ -63,7 +63,7 @@ class BuildingCache:
     """
 
     def __init__(self, path):
-        self.path = Path(path)
+        self.path = Path(path).expanduser()
         if self.path.exists() and not self.path.is_dir():
             raise ValueError(
                 f"cache_dir {str(self.path)!r} is a file, not a folder; pass a "

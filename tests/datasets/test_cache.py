@@ -254,3 +254,9 @@ def test_generator_version_is_bumped_when_the_buildings_change(style):
         "(sklearn_gvgplace/datasets/_synthetic/_buildings.py), so that caches do "
         "not serve the old ones, and record the new fingerprints here."
     )
+
+
+def test_the_folder_may_start_with_a_tilde(tmp_path, monkeypatch):
+    monkeypatch.setenv("HOME", str(tmp_path))
+    make_office_building("corridor", cache_dir="~/buildings", **SMALL)
+    assert len(_files(tmp_path / "buildings")) == 1

@@ -693,6 +693,15 @@ def make_buildings(
     ['office-0-ring', 'office-1-open_lab', 'office-2-ring']
     >>> sorted({g.grid.resolution for g in mixed})
     [0.025, 0.05, 0.1]
+
+    With a dataset cache, a second run loads the buildings the first made:
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     made = make_buildings(2, scale=0.3, cache_dir=folder)
+    ...     loaded = make_buildings(2, scale=0.3, cache_dir=folder)
+    >>> bool((loaded[1].scans == made[1].scans).all()), loaded[1].name
+    (True, 'office-1-loop')
     """
     for key in ("style", "name", "random_state"):
         if key in kwargs:
