@@ -90,6 +90,11 @@ def _fixed_layer(R, max_range, sort=True):
     return F
 
 
+# Rows per forward pass at prediction: 16384 rows of 360 beams need ~100 MB of
+# fixed-layer features, whatever the number of rows.
+_PREDICT_CHUNK = 16384
+
+
 class GraphRegularizedSAEClassifier(
     ClassNamePrefixFeaturesOutMixin, ClassifierMixin, TransformerMixin, BaseEstimator
 ):
@@ -554,13 +559,27 @@ class GraphRegularizedSAEClassifier(
         proba = torch.softmax(logits, dim=1).numpy()
         return proba, h.numpy()
 
-    def _features(self, X):
+    def _forward_ranges(self, X):
+        """``_forward`` of validated ranges, ``_PREDICT_CHUNK`` rows at a time.
+
+        The fixed layer doubles the width of the input in float64, so memory
+        beyond the input and output stays that of one chunk however many
+        rows come (a campus map, a million nodes).
+        """
         check_is_fitted(self)
         X = validate_data(
             self, X, dtype=np.float64, ensure_all_finite=False, reset=False
         )
-        R = check_ranges(X, max_range=self.max_range)
-        return _fixed_layer(R, self.max_range, self.sort_beams)
+        R = check_ranges(X, max_range=None)
+        proba = np.empty((R.shape[0], len(self.classes_)))
+        h = np.empty((R.shape[0], self._n_features_out))
+        with _torch_threads(self.torch_num_threads):
+            for start in range(0, R.shape[0], _PREDICT_CHUNK):
+                rows = slice(start, start + _PREDICT_CHUNK)
+                chunk = np.minimum(R[rows], self.max_range)
+                F = _fixed_layer(chunk, self.max_range, self.sort_beams)
+                proba[rows], h[rows] = self._forward(F)
+        return proba, h
 
     # Duplicate on purpose: predict_proba and predict document the same
     # parameters each (numpydoc), as scikit-learn's estimators do.
@@ -577,9 +596,7 @@ class GraphRegularizedSAEClassifier(
         proba : ndarray of shape (n_samples, n_classes)
             Columns in the order of ``classes_``.
         """
-        F = self._features(X)
-        with _torch_threads(self.torch_num_threads):
-            return self._forward(F)[0]
+        return self._forward_ranges(X)[0]
 
     def predict(self, X):
         """Most probable class of each row.
@@ -610,9 +627,7 @@ class GraphRegularizedSAEClassifier(
         h : ndarray of shape (n_samples, hidden_layer_sizes[-1])
             Sigmoid activations in (0, 1), float64.
         """
-        F = self._features(X)
-        with _torch_threads(self.torch_num_threads):
-            return self._forward(F)[1]
+        return self._forward_ranges(X)[1]
 
     @property
     def _n_features_out(self):

@@ -484,3 +484,13 @@ def test_adam_neighborhood_batches_train_with_the_graph_and_save(tmp_path):
         np.testing.assert_array_equal(
             load_model(path).predict_proba(X), a.predict_proba(X)
         )
+
+
+def test_prediction_in_chunks_equals_one_pass(fitted, monkeypatch):
+    from sklearn_gvgplace.neural_network import _sae
+
+    clf, X, _ = fitted
+    whole = clf.predict_proba(X), clf.transform(X)
+    monkeypatch.setattr(_sae, "_PREDICT_CHUNK", 7)  # 40 rows: 6 chunks
+    np.testing.assert_allclose(clf.predict_proba(X), whole[0], rtol=1e-12)
+    np.testing.assert_allclose(clf.transform(X), whole[1], rtol=1e-12)
