@@ -202,10 +202,15 @@ class Allowlist:
         return matches.pop() if len(matches) == 1 else None
 
     def _import_package_module(self, modname):
-        if modname in sys.modules or not _MODULE_NAME.match(modname):
+        if not _MODULE_NAME.match(modname):
             return False
         if "__main__" in modname.split(".") or "_cli" in modname.split("."):
             return False
+        if modname in sys.modules:
+            # Imported since this allowlist was made (the package loads its
+            # modules on first use, decoding an earlier class may import it).
+            self._add_package_module(modname, sys.modules[modname])
+            return True
         try:
             spec = importlib.util.find_spec(modname)
         except (ImportError, ValueError):

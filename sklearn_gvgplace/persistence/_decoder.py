@@ -5,6 +5,7 @@
 follow the grammar described in :mod:`sklearn_gvgplace.persistence`.
 """
 
+import inspect
 import math
 import re
 
@@ -32,6 +33,21 @@ from ._grammar import (
 )
 
 __all__ = ["Decoder"]
+
+
+def _parameter_defaults(cls):
+    """``{name: default}`` of the ``__init__`` parameters of an estimator class."""
+    try:
+        parameters = inspect.signature(cls.__init__).parameters
+    except (TypeError, ValueError):  # pragma: no cover - builtins
+        return {}
+    return {
+        name: p.default
+        for name, p in parameters.items()
+        if name != "self"
+        and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
+        and p.default is not p.empty
+    }
 
 
 class Decoder:
@@ -411,6 +427,11 @@ class Decoder:
         if overlap:
             _fail(f"attributes {sorted(overlap)} given twice")
         state.update(self._attributes(node["state"], depth))
+        if kind == "estimator":
+            # A file written before a parameter was added: it takes the
+            # parameter's default, as a new estimator would.
+            for name, value in _parameter_defaults(cls).items():
+                state.setdefault(name, value)
         if getattr(cls, "__setstate__", None) is not None:
             obj.__setstate__(state)
         else:

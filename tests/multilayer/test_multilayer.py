@@ -249,3 +249,18 @@ def test_bad_input_and_api():
         out = Pipeline([("gvg", trans)]).fit_transform(NodeTable.from_graphs([g]))
     assert isinstance(out, LayeredGraph)
     assert trans.__sklearn_tags__().requires_fit is False
+
+
+def test_parallel_maps_equal_serial():
+    from sklearn_gvgplace.datasets import make_office_building
+
+    X = NodeTable.from_graphs(
+        [make_office_building(scale=0.3, random_state=s) for s in range(3)]
+    )
+    serial = MultiLayerGVGTransformer(n_layers=3).fit_transform(X)
+    parallel = MultiLayerGVGTransformer(n_layers=3, n_jobs=2).fit_transform(X)
+    for a, b in zip(serial.layers, parallel.layers):
+        np.testing.assert_array_equal(a.features, b.features)
+        np.testing.assert_array_equal(a.completeness, b.completeness)
+        np.testing.assert_array_equal(a.node_index, b.node_index)
+        assert (a.adjacency != b.adjacency).nnz == 0

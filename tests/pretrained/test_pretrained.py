@@ -79,3 +79,28 @@ def test_adapt_refits_with_the_map_unlabelled(model):
 def test_missing_model_file_says_how_to_rebuild(tmp_path):
     with pytest.raises(OSError):
         load_pretrained(tmp_path / "none.safetensors")
+
+
+def test_a_fresh_process_loads_the_pretrained_model():
+    """The package imports its modules on first use; loading must import them."""
+    import subprocess
+    import sys
+
+    code = (
+        "from sklearn_gvgplace.pretrained import load_pretrained\n"
+        "print(type(load_pretrained()[-1]).__name__)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=False
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip() == "ConfidenceTreeFuser"
+
+
+def test_a_model_saved_before_a_parameter_existed_takes_its_default():
+    # The shipped file predates GraphRegularizedSAEClassifier(batch_sampling=).
+    from sklearn_gvgplace.pretrained import load_pretrained
+
+    sae = load_pretrained()[-1].estimator
+    assert sae.batch_sampling == "neighborhood"
+    assert sae.get_params()["batch_sampling"] == "neighborhood"
