@@ -3,8 +3,9 @@
 Labels a NodeTable of ``n`` nodes with the pretrained pipeline
 (:func:`~sklearn_gvgplace.pretrained.load_pretrained`): the multi-layer
 transform (GVG hierarchy, fused virtual scans) and the prediction of every
-layer and the fusion. The table is made of copies of synthetic buildings
-(from the dataset cache, ``--cache-dir``), as many as reach ``n`` nodes;
+layer and the fusion. The table is made of synthetic buildings (10 of
+realistic variety from the dataset cache, ``--cache-dir``, cycled), as many
+as reach ``n`` nodes;
 each size runs in a fresh process so that its peak resident memory is its
 own. Prints nodes, time, peak RSS, and the RSS above a process that only
 loaded the buildings (the cost of transform + predict) per node; the issue's
@@ -38,9 +39,11 @@ def run_one(n_nodes, cache_dir, predict):
     buildings = make_buildings(
         10, variety="realistic", random_state=0, cache_dir=cache_dir
     )
-    per_copy = sum(g.n_nodes for g in buildings)
-    copies = -(-n_nodes // per_copy)
-    graphs = [g for _ in range(copies) for g in buildings]
+    graphs, total = [], 0
+    while total < n_nodes:  # whole buildings, cycling, up to n_nodes
+        g = buildings[len(graphs) % len(buildings)]
+        graphs.append(g)
+        total += g.n_nodes
     X = NodeTable.from_graphs(graphs)
     base = _peak_gb()
     model = None
