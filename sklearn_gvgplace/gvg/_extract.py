@@ -12,6 +12,9 @@ from ._skeleton_graph import merge_junctions, prune_spurs, sample_nodes
 __all__ = ["extract_gvg"]
 
 _EIGHT = np.ones((3, 3), dtype=bool)
+# Cells per block of rows when the clearance is computed from the feature
+# transform: a few MB of float64 temporaries whatever the map size.
+_CLEARANCE_BLOCK_CELLS = 1 << 20
 
 
 def _check_number(value, name, *, positive=False, integer=False):
@@ -118,6 +121,36 @@ def _check_labels(labels, shape, name):
     return labels.astype(np.int64)
 
 
+def _clearance_map(free, resolution):
+    """Distance in metres from each cell to the nearest False cell of ``free``.
+
+    The same numbers as ``ndimage.distance_transform_edt(free) * resolution``:
+    the same feature transform and the same float64 arithmetic, but one block
+    of rows at a time. scipy builds the distances from whole-grid int32 and
+    float64 temporaries (about 40 bytes a cell on top of the result, 1.4 GB on
+    a 300 m x 300 m map at 0.05 m); here only the feature transform (8 bytes
+    a cell) is whole.
+    """
+    nearest = ndimage.distance_transform_edt(
+        free, return_distances=False, return_indices=True
+    )
+    h, w = free.shape
+    out = np.empty((h, w), dtype=np.float64)
+    cols = np.arange(w, dtype=nearest.dtype)
+    step = max(1, _CLEARANCE_BLOCK_CELLS // w)
+    for r0 in range(0, h, step):
+        r1 = min(r0 + step, h)
+        rows = np.arange(r0, r1, dtype=nearest.dtype)[:, None]
+        dr = (nearest[0, r0:r1] - rows).astype(np.float64)
+        dc = (nearest[1, r0:r1] - cols).astype(np.float64)
+        np.multiply(dr, dr, out=dr)
+        np.multiply(dc, dc, out=dc)
+        np.add(dr, dc, out=dr)
+        np.sqrt(dr, out=out[r0:r1])
+    out *= resolution
+    return out
+
+
 def _node_labels(raster, rows, cols, radius_cells):
     """Class of each node: its cell's, else the most common one nearby, else -1."""
     out = raster[rows, cols].copy()
@@ -199,8 +232,7 @@ def _extract(occupied, resolution=None, origin=None, labels=None, **params):
     timings["specks"] = time.perf_counter() - tic
 
     tic = time.perf_counter()
-    clearance_map = ndimage.distance_transform_edt(free)
-    clearance_map *= res
+    clearance_map = _clearance_map(free, res)
     timings["distance transform"] = time.perf_counter() - tic
 
     # Thin the free space that has the clearance, rather than thinning all of it

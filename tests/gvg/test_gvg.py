@@ -513,3 +513,20 @@ def test_timings_cover_the_stages():
     g, timings = _extract(occ, RES)
     assert {"distance transform", "skeletonize", "pixel graph (skan)"} <= set(timings)
     assert all(t >= 0 for t in timings.values())
+
+
+@pytest.mark.parametrize("block_cells", [1, 7, 1 << 20])
+def test_clearance_in_row_blocks_equals_scipy(monkeypatch, block_cells):
+    # Blocks of one row, of a few rows with a partial last block, and one block.
+    from sklearn_gvgplace.gvg import _extract as extract_module
+
+    monkeypatch.setattr(extract_module, "_CLEARANCE_BLOCK_CELLS", block_cells)
+    rng = np.random.default_rng(0)
+    for shape in [(1, 1), (1, 9), (9, 1), (23, 31)]:
+        for p_obstacle in (0.02, 0.5):
+            free = rng.random(shape) > p_obstacle
+            free[0, 0] = False
+            expected = ndimage.distance_transform_edt(free) * RES
+            got = extract_module._clearance_map(free, RES)
+            assert got.dtype == np.float64
+            np.testing.assert_array_equal(got, expected)
