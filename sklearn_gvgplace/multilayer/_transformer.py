@@ -397,10 +397,12 @@ class MultiLayerGVGTransformer(
                 parent = np.concatenate(
                     [p["parent"] + s for p, s in zip(parts, next_starts[:-1])]
                 )
-            fields = {
-                key: np.concatenate([p[key] for p in parts])
-                for key in ("features", "completeness", "positions", "ranges", "angles")
-            }
+            # One field at a time, each map's array freed once copied: on one
+            # big map the per-map arrays and the joined ones are never all
+            # held at once.
+            fields = {}
+            for key in ("features", "completeness", "positions", "ranges", "angles"):
+                fields[key] = np.concatenate([p.pop(key) for p in parts])
             order = slice(None)
             if level == 0:
                 # Put layer 0 in row order; the next layer's parents follow.
@@ -409,7 +411,8 @@ class MultiLayerGVGTransformer(
                 edges = row_of_pos[edges]
                 if parent is not None:
                     parent = parent[order]
-            fields = {k: v[order] for k, v in fields.items()}
+            for key in fields:
+                fields[key] = fields[key][order]
             n = fields["features"].shape[0]
             adjacency = graph_weights(
                 n,
