@@ -15,14 +15,16 @@ Then, per stage, the wall time and the peak resident memory so far:
 
 1. ``extract_gvg`` (with the label raster), and the time of its sub-stages;
 2. ``simulate_scans`` at the nodes (180 beams, 30 m);
-3. ``MultiLayerGVGTransformer`` of the pretrained pipeline (3 layers);
+3. ``MultiLayerGVGTransformer`` of the pretrained pipeline (3 layers,
+   ``--n-jobs`` threads, default 1);
 4. ``predict`` of its ``ConfidenceTreeFuser``.
 
-It prints cells, nodes, the time and peak RSS of each stage, the peak over
-the imports and the loaded model (the baseline), and the memory above the
-baseline per cell and per node, with the share of the labelled nodes the
-pretrained model gets right (a sanity check, not a score: the campus is
-synthetic). Timings are wall times on a shared machine.
+It prints cells, nodes, the time of each stage, the peak RSS so far and the
+RSS after it, the baseline (imports, the loaded model, a warm-up run on one
+building), the peak of ``extract_gvg`` per cell above the floor it is given,
+the resident memory the layers keep per node, and the share of the labelled
+nodes the pretrained model gets right (a sanity check, not a score: the campus
+is synthetic). Timings are wall times on a shared machine.
 """
 
 import argparse
