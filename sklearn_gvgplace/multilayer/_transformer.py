@@ -200,6 +200,25 @@ def graph_weights(
     return symmetric_csr(n_nodes, i, j, s)
 
 
+def _join_rows(arrays):
+    """``np.concatenate`` of row blocks, keeping a shared row a broadcast view.
+
+    Above layer 1 every node's beam angles are the same row: joined as a view
+    they cost nothing instead of 8 bytes per beam and node.
+    """
+    first = arrays[0]
+    if first.ndim == 2 and all(
+        a.strides[0] == 0 and a.shape[1:] == first.shape[1:] for a in arrays
+    ):
+        row = first[0] if first.shape[0] else None
+        if row is not None and all(
+            a.shape[0] == 0 or np.array_equal(a[0], row) for a in arrays
+        ):
+            n = sum(a.shape[0] for a in arrays)
+            return np.broadcast_to(row, (n, *first.shape[1:]))
+    return np.concatenate(arrays)
+
+
 def _interpolate_circular(virtual, max_range):
     """r-hat: missing beams filled by circular linear interpolation of the hits."""
     n, k = virtual.shape
@@ -402,7 +421,7 @@ class MultiLayerGVGTransformer(
             # held at once.
             fields = {}
             for key in ("features", "completeness", "positions", "ranges", "angles"):
-                fields[key] = np.concatenate([p.pop(key) for p in parts])
+                fields[key] = _join_rows([p.pop(key) for p in parts])
             order = slice(None)
             if level == 0:
                 # Put layer 0 in row order; the next layer's parents follow.
