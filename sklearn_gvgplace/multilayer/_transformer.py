@@ -4,7 +4,6 @@ from dataclasses import dataclass
 from numbers import Integral, Real
 
 import numpy as np
-from joblib import Parallel, delayed
 from scipy import sparse
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
@@ -12,6 +11,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._graph import NodeTable
 from ..utils import symmetric_csr
+from ..utils._parallel import parallel_starmap
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MISS
 from ._hierarchy import coarsen_graph, neighbor_lists
 from ._virtual_scan import fuse_virtual_scans
@@ -365,8 +365,11 @@ class MultiLayerGVGTransformer(
         self._check_table(X)
         n_jobs = 1 if self.n_jobs is None else self.n_jobs
         offsets = np.concatenate([[0], np.cumsum([g.n_nodes for g in X.graphs])])
-        per_map = Parallel(n_jobs=n_jobs, prefer="threads")(
-            delayed(self._layers_of_map)(g) for g in X.graphs
+        per_map = parallel_starmap(
+            self._layers_of_map,
+            [(g,) for g in X.graphs],
+            n_jobs=n_jobs,
+            prefer="threads",
         )
         # Layer-0 rows follow the table's row order (a permutation of the
         # concatenated maps); higher layers keep the maps' concatenation order.

@@ -6,11 +6,13 @@ unlabelled (:func:`unlabeled_mask`), what a valid adjacency is
 (:func:`symmetric_csr`) and a sub-graph keeps its edges
 (:func:`induced_edges`), what a valid laser range is (:func:`check_ranges`),
 the sensor's constants, and the warning of an estimator that takes a graph
-without requesting it (:class:`GraphNotRequestedWarning`).
+without requesting it (:class:`GraphNotRequestedWarning`), and the thread
+limits of a cluster's workers (:func:`worker_env`).
 """
 
 from ._graphs import check_graph, induced_edges, symmetric_csr
 from ._labels import UNLABELED, labeled_mask, unlabeled_mask
+from ._parallel import worker_env
 from ._routing import GraphNotRequestedWarning
 from ._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MAX, P_MIN, P_MISS
 from ._validation import check_ranges
@@ -29,4 +31,5 @@ __all__ = [
     "labeled_mask",
     "symmetric_csr",
     "unlabeled_mask",
+    "worker_env",
 ]

@@ -20,6 +20,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from ..._graph import PAPER_CLASS_NAMES, OccupancyGrid
+from ...utils._parallel import parallel_starmap
 from ...utils._sensor import DEFAULT_MAX_RANGE
 from .._grid_geometry import small_obstacles
 from .._scans import scanned_place_graph
@@ -625,14 +626,7 @@ def make_buildings(
     rs = check_random_state(random_state)
     seeds = rs.randint(_SEED_MAX, size=int(n_buildings)).tolist()
     jobs = _plan_buildings(n_buildings, seeds, variety, scale, kwargs)
-    if n_jobs is None or n_jobs == 1:
-        graphs = [_make_one(style, params) for style, params in jobs]
-    else:
-        from joblib import Parallel, delayed
-
-        graphs = Parallel(n_jobs=n_jobs)(
-            delayed(_make_one)(style, params) for style, params in jobs
-        )
+    graphs = parallel_starmap(_make_one, jobs, n_jobs=n_jobs)
     for g in graphs:
         present = set(np.unique(g.labels).tolist())
         for c in sorted(set(PAPER_CLASS_NAMES) - present):

@@ -1,0 +1,108 @@
+"""Independent tasks on the active joblib backend, and worker thread limits.
+
+The package never schedules work itself: its ``n_jobs`` loops go through
+:class:`joblib.Parallel`, so ``joblib.parallel_config(backend="dask")`` (a
+``dask.distributed`` cluster) or Ray's joblib backend run them unchanged.
+"""
+
+from numbers import Integral
+
+from sklearn.utils.parallel import Parallel, delayed
+
+__all__ = ["parallel_starmap", "worker_env"]
+
+# The variables joblib's loky backend sets in its own workers (numba's among
+# them); Dask's nanny sets only OMP, MKL and OpenBLAS, Ray only OMP.
+_THREAD_VARIABLES = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "BLIS_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMBA_NUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+)
+
+
+def parallel_starmap(func, jobs, *, n_jobs=None, **parallel_params):
+    """``[func(*args) for args in jobs]``, in parallel when ``n_jobs`` asks.
+
+    ``n_jobs=None`` or ``1`` runs the jobs here, in order. joblib's Dask and
+    Ray backends ignore ``n_jobs=1`` and would ship the jobs to the cluster,
+    also from inside a task that already runs on a worker.
+
+    Parameters
+    ----------
+    func : callable
+        Picklable (module-level) when the backend uses processes.
+    jobs : iterable of tuple
+        Positional arguments of each call.
+    n_jobs : int, default=None
+        Passed to :class:`joblib.Parallel`; None means 1.
+    **parallel_params : dict
+        Other :class:`joblib.Parallel` parameters (``prefer``, ...).
+
+    Returns
+    -------
+    results : list
+        One result per job, in the order of ``jobs``.
+    """
+    jobs = list(jobs)
+    if n_jobs is None or n_jobs == 1 or len(jobs) < 2:
+        return [func(*args) for args in jobs]
+    return Parallel(n_jobs=n_jobs, **parallel_params)(
+        delayed(func)(*args) for args in jobs
+    )
+
+
+def worker_env(n_threads=1):
+    """Environment variables that limit a worker process's thread pools.
+
+    Give them to the worker processes of a cluster when they start: numba
+    reads ``NUMBA_NUM_THREADS`` and torch ``OMP_NUM_THREADS`` when first
+    imported, the BLAS libraries when loaded. With ``n_threads`` equal to the
+    threads per worker, numba's parallel kernels, torch and BLAS use one core
+    per task and nothing oversubscribes. ``LocalCluster(env=worker_env())``,
+    ``ray.init(runtime_env={"env_vars": worker_env()})`` or ``export`` lines
+    in a batch script; see the "Running on a cluster" page of the docs.
+
+    Parameters
+    ----------
+    n_threads : int, default=1
+        Threads per pool; the threads per worker.
+
+    Returns
+    -------
+    env : dict of str to str
+
+    Examples
+    --------
+    >>> from sklearn_gvgplace.utils import worker_env
+    >>> env = worker_env()
+    >>> env["NUMBA_NUM_THREADS"], env["OMP_NUM_THREADS"]
+    ('1', '1')
+    """
+    if (
+        not isinstance(n_threads, Integral)
+        or isinstance(n_threads, bool)
+        or n_threads < 1
+    ):
+        raise ValueError(f"n_threads must be an integer >= 1; got {n_threads!r}.")
+    return dict.fromkeys(_THREAD_VARIABLES, str(int(n_threads)))
+
+
+def _thread_counts():
+    """Threads of numba, torch and the BLAS / OpenMP pools in this process.
+
+    Run on the workers (``client.run(_thread_counts)``) to check their limits.
+    """
+    import numba
+    import threadpoolctl
+    import torch
+
+    pools = sorted({p["num_threads"] for p in threadpoolctl.threadpool_info()})
+    return {
+        "numba": numba.get_num_threads(),
+        "torch": torch.get_num_threads(),
+        "blas_openmp": pools,
+    }

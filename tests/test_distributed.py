@@ -1,0 +1,123 @@
+"""A real cluster (dask.distributed, Ray if installed) gives the serial results.
+
+The workers are separate processes: they import the package installed in the
+environment (or the one on PYTHONPATH), and their thread pools are limited by
+:func:`~sklearn_gvgplace.utils.worker_env` the way the docs tell users to.
+"""
+
+import numpy as np
+import pytest
+from joblib import Parallel, delayed, parallel_config
+from sklearn.model_selection import GroupKFold, cross_validate
+
+from sklearn_gvgplace import (
+    MultiLayerGVGTransformer,
+    NodeTable,
+    labeled_accuracy,
+    make_gvg_pipeline,
+)
+from sklearn_gvgplace.datasets import make_buildings
+from sklearn_gvgplace.utils import worker_env
+from sklearn_gvgplace.utils._parallel import _thread_counts
+
+pytestmark = pytest.mark.slow
+
+# torch's reductions may depend on its thread count: one thread here and on
+# the workers.
+TINY = dict(
+    n_layers=2,
+    hidden_layer_sizes=(16, 8),
+    pretrain_epochs=1,
+    finetune_epochs=2,
+    random_state=0,
+    torch_num_threads=1,
+)
+
+
+@pytest.fixture(scope="module")
+def serial():
+    graphs = make_buildings(4, scale=0.3, random_state=0)
+    X = NodeTable.from_graphs(graphs[:3])
+    layered = MultiLayerGVGTransformer(n_layers=2).fit_transform(X)
+    cv = _cross_validate(X, n_jobs=None)
+    return graphs, X, layered, cv
+
+
+def _cross_validate(X, n_jobs):
+    return cross_validate(
+        make_gvg_pipeline(**TINY),
+        X,
+        X.labels,
+        groups=X.map_ids,
+        cv=GroupKFold(n_splits=2),
+        scoring=labeled_accuracy,
+        return_estimator=True,
+        n_jobs=n_jobs,
+    )
+
+
+def _assert_same(serial, graphs, layered, cv):
+    expected_graphs, _, expected_layered, expected_cv = serial
+    assert [g.name for g in graphs] == [g.name for g in expected_graphs]
+    for a, b in zip(graphs, expected_graphs):
+        np.testing.assert_array_equal(a.positions, b.positions)
+        np.testing.assert_array_equal(a.scans, b.scans)
+        np.testing.assert_array_equal(a.labels, b.labels)
+    for level in range(2):
+        np.testing.assert_array_equal(
+            layered.features(level), expected_layered.features(level)
+        )
+    np.testing.assert_array_equal(cv["test_score"], expected_cv["test_score"])
+    for a, b in zip(cv["estimator"], expected_cv["estimator"]):
+        sae, expected_sae = (e.named_steps["fuse"].estimators_[0] for e in (a, b))
+        np.testing.assert_array_equal(sae.transduction_, expected_sae.transduction_)
+
+
+def _run_on_backend(backend, X):
+    with parallel_config(backend=backend):
+        graphs = make_buildings(4, scale=0.3, random_state=0, n_jobs=2)
+        layered = MultiLayerGVGTransformer(n_layers=2, n_jobs=2).fit_transform(X)
+        cv = _cross_validate(X, n_jobs=-1)
+    return graphs, layered, cv
+
+
+def test_dask_local_cluster_equals_serial(serial):
+    dask = pytest.importorskip("dask")
+    distributed = pytest.importorskip("distributed")
+
+    # Set before the worker processes spawn, so numba and torch see them.
+    limits = {
+        f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in worker_env().items()
+    }
+    with dask.config.set(limits):
+        cluster = distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+    with cluster, distributed.Client(cluster) as client:
+        counts = client.run(_thread_counts)
+        assert len(counts) == 2
+        for found in counts.values():
+            assert found == {"numba": 1, "torch": 1, "blas_openmp": [1]}
+        _assert_same(serial, *_run_on_backend("dask", serial[1]))
+
+
+def test_ray_equals_serial(serial):
+    ray = pytest.importorskip("ray")
+    from ray.util.joblib import register_ray
+
+    env = worker_env()
+    ray.init(
+        num_cpus=2,
+        include_dashboard=False,
+        log_to_driver=False,
+        runtime_env={"env_vars": env},
+    )
+    try:
+        register_ray()
+        with parallel_config(backend="ray"):
+            counts = Parallel(n_jobs=2)(delayed(_thread_counts)() for _ in range(2))
+        for found in counts:
+            assert found == {"numba": 1, "torch": 1, "blas_openmp": [1]}
+        _assert_same(serial, *_run_on_backend("ray", serial[1]))
+    finally:
+        ray.shutdown()

@@ -1,0 +1,45 @@
+"""Parallel loops on joblib's backends, and the thread limits of workers."""
+
+import threading
+
+import pytest
+from joblib import parallel_config
+
+from sklearn_gvgplace.utils import worker_env
+from sklearn_gvgplace.utils._parallel import parallel_starmap
+
+
+def _where(i, j):
+    return i + j, threading.get_ident()
+
+
+@pytest.mark.parametrize("n_jobs", [None, 1])
+def test_parallel_starmap_one_job_runs_here_in_order(n_jobs):
+    # Even under a backend asked for explicitly (Dask's and Ray's would
+    # otherwise ship the jobs to the cluster).
+    with parallel_config(backend="threading", n_jobs=2):
+        out = parallel_starmap(_where, [(i, 10) for i in range(5)], n_jobs=n_jobs)
+    assert [r for r, _ in out] == [10, 11, 12, 13, 14]
+    assert {t for _, t in out} == {threading.get_ident()}
+
+
+def test_parallel_starmap_in_parallel_keeps_order():
+    out = parallel_starmap(
+        _where, [(i, 1) for i in range(6)], n_jobs=2, prefer="threads"
+    )
+    assert [r for r, _ in out] == [1, 2, 3, 4, 5, 6]
+    assert threading.get_ident() not in {t for _, t in out}
+
+
+def test_worker_env():
+    env = worker_env(2)
+    assert set(env) >= {
+        "OMP_NUM_THREADS",
+        "MKL_NUM_THREADS",
+        "OPENBLAS_NUM_THREADS",
+        "NUMBA_NUM_THREADS",
+    }
+    assert set(env.values()) == {"2"}
+    for bad in [0, 1.5, True, "1"]:
+        with pytest.raises(ValueError, match="n_threads"):
+            worker_env(bad)
