@@ -1,20 +1,27 @@
 """Benchmark: 1 against 2 dask.distributed workers (or Ray) through joblib.
 
-Times, on a LocalCluster of 1 worker and then of 2 (one thread each, thread
-pools limited by ``worker_env()``), ``make_buildings(8, n_jobs=-1)`` and a
+Times, with 1 worker and then on a LocalCluster of 2 (one thread each,
+thread pools limited by ``worker_env()``), ``make_buildings(8, n_jobs=-1)`` and a
 4-candidate ``GridSearchCV`` of ``make_gvg_pipeline`` (3 small buildings,
 2 layers, few epochs, one fold per map) under
 ``joblib.parallel_config(backend="dask")``. Prints the times, the speed-up of
 2 workers over 1 (target >= 1.7 on 2 cores), whether the results are
-identical, and the load average of the machine beside each figure (other
-users' work slows the 2-worker run most). The workers are started and warmed
-up (imports, numba caches) before the clock starts.
+identical, the CPU seconds the worker processes used per wall second (the
+cores they actually got: 2 workers on a busy machine may get fewer than 2),
+the ceiling (the work 2 busy processes do against 1, before and after),
+and the load average of the machine beside each figure (other users' work
+slows the 2-worker run most). The workers are started and warmed up
+(imports, numba caches) before the clock starts. joblib runs the tasks of a
+1-core cluster in the calling process, so "1 worker" is this process with its
+pools at one thread. ``--ray`` adds Ray with 2 CPUs.
 
 Run: ``PYTHONPATH=. python benchmarks/bench_distributed.py [--repeat 2] [--ray]``
 (the workers import the package from the environment or from PYTHONPATH).
 """
 
 import argparse
+import contextlib
+import functools
 import os
 import time
 
@@ -53,23 +60,63 @@ def grid_search(X):
     return search.fit(X, X.labels, groups=X.map_ids)
 
 
-def timed(func, repeat, *args):
+def timed(func, repeat, cpu, *args):
+    """Best wall time of ``repeat`` runs, and the cores the workers got."""
     best, out = np.inf, None
+    cpu_start, wall_start = cpu(), time.perf_counter()
     for _ in range(repeat):
         start = time.perf_counter()
         out = func(*args)
         best = min(best, time.perf_counter() - start)
-    return best, out
+    cores = (cpu() - cpu_start) / (time.perf_counter() - wall_start)
+    return best, out, cores
 
 
-def run(backend, repeat, n_buildings, X):
+def run(backend, repeat, n_buildings, X, cpu):
     print(f"  {backend}: {load()} before")
     with parallel_config(backend=backend):
-        t_build, graphs = timed(buildings, repeat, n_buildings)
-        print(f"  make_buildings({n_buildings}): {t_build:.2f} s ({load()})")
-        t_search, search = timed(grid_search, repeat, X)
-        print(f"  GridSearchCV 4 candidates x 3 folds: {t_search:.2f} s ({load()})")
+        t_build, graphs, cores = timed(buildings, repeat, cpu, n_buildings)
+        print(
+            f"  make_buildings({n_buildings}): {t_build:.2f} s, "
+            f"workers' CPU / wall {cores:.2f} ({load()})"
+        )
+        t_search, search, cores = timed(grid_search, repeat, cpu, X)
+        print(
+            f"  GridSearchCV 4 candidates x 3 folds: {t_search:.2f} s, "
+            f"workers' CPU / wall {cores:.2f} ({load()})"
+        )
     return {"build": (t_build, graphs), "search": (t_search, search)}
+
+
+def _spin(seconds):
+    start, n = time.perf_counter(), 0
+    while time.perf_counter() - start < seconds:
+        n += 1
+    return n
+
+
+def ceiling(seconds=1.5):
+    """Work of 2 busy processes over that of 1: the speed-up 2 workers can get now.
+
+    On an idle 2-core machine about 2; when other users' work is given the
+    cores, less (the machine's load average does not show how the cores are
+    shared out).
+    """
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        pool.map(_spin, [0.1, 0.1])
+        one = pool.apply(_spin, (seconds,))
+        two = sum(pool.map(_spin, [seconds, seconds], chunksize=1))
+    return two / one
+
+
+def _cpu_seconds():
+    return time.process_time()
+
+
+def _workers_cpu(client):
+    return sum(client.run(_cpu_seconds).values())
 
 
 def dask_cluster(n_workers):
@@ -116,56 +163,82 @@ def same_results(a, b):
     return graphs, search
 
 
+@contextlib.contextmanager
+def one_thread():
+    """This process's numba, torch and BLAS / OpenMP pools at one thread."""
+    import numba
+    import threadpoolctl
+    import torch
+
+    numba_threads, torch_threads = numba.get_num_threads(), torch.get_num_threads()
+    numba.set_num_threads(1)
+    torch.set_num_threads(1)
+    try:
+        with threadpoolctl.threadpool_limits(1):
+            yield
+    finally:
+        numba.set_num_threads(numba_threads)
+        torch.set_num_threads(torch_threads)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=1, help="best of N runs")
     parser.add_argument("--n-buildings", type=int, default=8)
-    parser.add_argument("--ray", action="store_true", help="also Ray, 1 and 2 CPUs")
+    parser.add_argument("--ray", action="store_true", help="also Ray, 2 CPUs")
     args = parser.parse_args()
 
     X = NodeTable.from_graphs(make_buildings(3, scale=0.3, random_state=0))
     print(f"{os.cpu_count()} cores, {len(X)} places in the grid search; {load()}")
-    results = {}
-    for n_workers in (1, 2):
-        cluster, client = dask_cluster(n_workers)
-        try:
-            client.run(warm_up)
-            results[n_workers] = run("dask", args.repeat, args.n_buildings, X)
-        finally:
-            client.close()
-            cluster.close()
-    report("dask", results)
+    print(f"ceiling: 2 busy processes do {ceiling():.2f}x the work of 1 ({load()})")
+    # 1 worker: joblib runs the tasks of a 1-core cluster in the calling
+    # process (n_jobs resolves to 1), so the reference runs here, one thread
+    # per pool like a worker.
+    print("1 worker (this process)")
+    with one_thread():
+        warm_up()
+        one = run("sequential", args.repeat, args.n_buildings, X, time.process_time)
+
+    cluster, client = dask_cluster(2)
+    try:
+        client.run(warm_up)
+        # CPU seconds of the worker processes: how many cores they got.
+        cpu = functools.partial(_workers_cpu, client)
+        two = run("dask", args.repeat, args.n_buildings, X, cpu)
+    finally:
+        client.close()
+        cluster.close()
+    report("dask", one, two)
+    print(f"ceiling after: {ceiling():.2f}x ({load()})")
 
     if args.ray:
         import ray
         from ray.util.joblib import register_ray
 
-        results = {}
-        for n_cpus in (1, 2):
-            env = {**worker_env(), "PYTHONPATH": os.environ.get("PYTHONPATH", "")}
-            ray.init(
-                num_cpus=n_cpus,
-                include_dashboard=False,
-                log_to_driver=False,
-                runtime_env={"env_vars": env},
-            )
-            register_ray()
-            try:
-                print(f"Ray, {n_cpus} CPU(s)")
-                with parallel_config(backend="ray"):
-                    Parallel(n_jobs=n_cpus)(delayed(warm_up)() for _ in range(n_cpus))
-                results[n_cpus] = run("ray", args.repeat, args.n_buildings, X)
-            finally:
-                ray.shutdown()
-        report("ray", results)
+        env = {**worker_env(), "PYTHONPATH": os.environ.get("PYTHONPATH", "")}
+        ray.init(
+            num_cpus=2,
+            include_dashboard=False,
+            log_to_driver=False,
+            runtime_env={"env_vars": env},
+        )
+        register_ray()
+        try:
+            print("Ray, 2 CPUs (workers' CPU not measured)")
+            with parallel_config(backend="ray"):
+                Parallel(n_jobs=2)(delayed(warm_up)() for _ in range(2))
+            two = run("ray", args.repeat, args.n_buildings, X, lambda: np.nan)
+        finally:
+            ray.shutdown()
+        report("ray", one, two)
 
 
-def report(backend, results):
-    graphs, search = same_results(results[1], results[2])
+def report(backend, one, two):
+    graphs, search = same_results(one, two)
     print(f"{backend}: 2 workers against 1 (target >= 1.7x)")
     for key, name in [("build", "make_buildings"), ("search", "GridSearchCV")]:
-        one, two = results[1][key][0], results[2][key][0]
-        print(f"  {name}: {one:.2f} s -> {two:.2f} s, speed-up {one / two:.2f}x")
+        t1, t2 = one[key][0], two[key][0]
+        print(f"  {name}: {t1:.2f} s -> {t2:.2f} s, speed-up {t1 / t2:.2f}x")
     print(f"  identical results: buildings {graphs}, grid search scores {search}")
 
 
