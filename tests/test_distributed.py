@@ -5,11 +5,14 @@ environment (or the one on PYTHONPATH), and their thread pools are limited by
 :func:`~sklearn_gvgplace.utils.worker_env` the way the docs tell users to.
 """
 
+import os
+
 import numpy as np
 import pytest
 from joblib import Parallel, delayed, parallel_config
 from sklearn.model_selection import GroupKFold, cross_validate
 
+import sklearn_gvgplace
 from sklearn_gvgplace import (
     MultiLayerGVGTransformer,
     NodeTable,
@@ -21,6 +24,26 @@ from sklearn_gvgplace.utils import worker_env
 from sklearn_gvgplace.utils._parallel import _thread_counts
 
 pytestmark = pytest.mark.slow
+
+# The workers import the package under test, wherever it is imported from here.
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(sklearn_gvgplace.__file__)))
+ENV = {
+    **worker_env(),
+    "PYTHONPATH": os.pathsep.join(filter(None, [ROOT, os.environ.get("PYTHONPATH")])),
+}
+
+
+def _package_file():
+    """What the workers import; a local function, so pickled by value (the
+    workers cannot import this test module)."""
+
+    def package_file():
+        import sklearn_gvgplace
+
+        return sklearn_gvgplace.__file__
+
+    return package_file
+
 
 # torch's reductions may depend on its thread count: one thread here and on
 # the workers.
@@ -86,14 +109,14 @@ def test_dask_local_cluster_equals_serial(serial):
     distributed = pytest.importorskip("distributed")
 
     # Set before the worker processes spawn, so numba and torch see them.
-    limits = {
-        f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in worker_env().items()
-    }
+    limits = {f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in ENV.items()}
     with dask.config.set(limits):
         cluster = distributed.LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         )
     with cluster, distributed.Client(cluster) as client:
+        files = client.run(_package_file())
+        assert set(files.values()) == {sklearn_gvgplace.__file__}
         counts = client.run(_thread_counts)
         assert len(counts) == 2
         for found in counts.values():
@@ -105,17 +128,18 @@ def test_ray_equals_serial(serial):
     ray = pytest.importorskip("ray")
     from ray.util.joblib import register_ray
 
-    env = worker_env()
     ray.init(
         num_cpus=2,
         include_dashboard=False,
         log_to_driver=False,
-        runtime_env={"env_vars": env},
+        runtime_env={"env_vars": ENV},
     )
     try:
         register_ray()
         with parallel_config(backend="ray"):
+            files = Parallel(n_jobs=2)(delayed(_package_file())() for _ in range(2))
             counts = Parallel(n_jobs=2)(delayed(_thread_counts)() for _ in range(2))
+        assert set(files) == {sklearn_gvgplace.__file__}
         for found in counts:
             assert found == {"numba": 1, "torch": 1, "blas_openmp": [1]}
         _assert_same(serial, *_run_on_backend("ray", serial[1]))
