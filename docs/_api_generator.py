@@ -276,6 +276,7 @@ SECTIONS = [
                 ],
             ),
             ("Laser ranges", ["check_ranges"]),
+            ("Clusters", ["worker_env"]),
             (
                 "Sensor constants",
                 ["DEFAULT_MAX_RANGE", "P_HIT", "P_MISS", "P_MIN", "P_MAX"],
