@@ -15,7 +15,8 @@ slows the 2-worker run most). The workers are started and warmed up
 1-core cluster in the calling process, so "1 worker" is this process with its
 pools at one thread. ``--ray`` adds Ray with 2 CPUs.
 
-Run: ``PYTHONPATH=. python benchmarks/bench_distributed.py [--repeat 2] [--ray]``
+Run: ``PYTHONPATH=. python benchmarks/bench_distributed.py [--repeat 2] [--ray]
+[--scale 1.0]``
 (the workers import the package from the environment or from PYTHONPATH).
 """
 
@@ -41,8 +42,8 @@ def load():
     return "load {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
 
 
-def buildings(n):
-    return make_buildings(n, random_state=0, n_jobs=-1)
+def buildings(n, scale):
+    return make_buildings(n, scale=scale, random_state=0, n_jobs=-1)
 
 
 def grid_search(X):
@@ -72,10 +73,10 @@ def timed(func, repeat, cpu, *args):
     return best, out, cores
 
 
-def run(backend, repeat, n_buildings, X, cpu):
+def run(backend, repeat, n_buildings, X, cpu, scale=1.0):
     print(f"  {backend}: {load()} before")
     with parallel_config(backend=backend):
-        t_build, graphs, cores = timed(buildings, repeat, cpu, n_buildings)
+        t_build, graphs, cores = timed(buildings, repeat, cpu, n_buildings, scale)
         print(
             f"  make_buildings({n_buildings}): {t_build:.2f} s, "
             f"workers' CPU / wall {cores:.2f} ({load()})"
@@ -185,6 +186,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=1, help="best of N runs")
     parser.add_argument("--n-buildings", type=int, default=8)
+    parser.add_argument("--scale", type=float, default=1.0, help="building size")
     parser.add_argument("--ray", action="store_true", help="also Ray, 2 CPUs")
     args = parser.parse_args()
 
@@ -197,14 +199,15 @@ def main():
     print("1 worker (this process)")
     with one_thread():
         warm_up()
-        one = run("sequential", args.repeat, args.n_buildings, X, time.process_time)
+        cpu = time.process_time
+        one = run("sequential", args.repeat, args.n_buildings, X, cpu, args.scale)
 
     cluster, client = dask_cluster(2)
     try:
         client.run(warm_up)
         # CPU seconds of the worker processes: how many cores they got.
         cpu = functools.partial(_workers_cpu, client)
-        two = run("dask", args.repeat, args.n_buildings, X, cpu)
+        two = run("dask", args.repeat, args.n_buildings, X, cpu, args.scale)
     finally:
         client.close()
         cluster.close()
@@ -227,7 +230,9 @@ def main():
             print("Ray, 2 CPUs (workers' CPU not measured)")
             with parallel_config(backend="ray"):
                 Parallel(n_jobs=2)(delayed(warm_up)() for _ in range(2))
-            two = run("ray", args.repeat, args.n_buildings, X, lambda: np.nan)
+            two = run(
+                "ray", args.repeat, args.n_buildings, X, lambda: np.nan, args.scale
+            )
         finally:
             ray.shutdown()
         report("ray", one, two)

@@ -20,6 +20,7 @@ from sklearn_gvgplace import (
     make_gvg_pipeline,
 )
 from sklearn_gvgplace.datasets import make_buildings
+from sklearn_gvgplace.experiments import Fold, Protocol, run_protocols
 from sklearn_gvgplace.utils import worker_env
 from sklearn_gvgplace.utils._parallel import _thread_counts
 
@@ -63,7 +64,17 @@ def serial():
     X = NodeTable.from_graphs(graphs[:3])
     layered = MultiLayerGVGTransformer(n_layers=2).fit_transform(X)
     cv = _cross_validate(X, n_jobs=None)
-    return graphs, X, layered, cv
+    return graphs, X, layered, cv, _protocols(graphs, n_jobs=None)
+
+
+def _protocols(graphs, n_jobs):
+    """Two folds of a cross-building protocol, one map labelled in each."""
+    maps = {g.name: g for g in graphs[:3]}
+    a, b, c = maps
+    protocol = Protocol("abc", "", [Fold([a], [b], "paper"), Fold([b], [c], "paper")])
+    pipe = {"gvg": make_gvg_pipeline(**TINY)}
+    results = run_protocols(pipe, [protocol], maps, n_jobs=n_jobs)
+    return results["predictions"]
 
 
 def _cross_validate(X, n_jobs):
@@ -79,8 +90,9 @@ def _cross_validate(X, n_jobs):
     )
 
 
-def _assert_same(serial, graphs, layered, cv):
-    expected_graphs, _, expected_layered, expected_cv = serial
+def _assert_same(serial, graphs, layered, cv, predictions):
+    expected_graphs, _, expected_layered, expected_cv, expected_predictions = serial
+    assert predictions == expected_predictions
     assert [g.name for g in graphs] == [g.name for g in expected_graphs]
     for a, b in zip(graphs, expected_graphs):
         np.testing.assert_array_equal(a.positions, b.positions)
@@ -101,7 +113,8 @@ def _run_on_backend(backend, X):
         graphs = make_buildings(4, scale=0.3, random_state=0, n_jobs=2)
         layered = MultiLayerGVGTransformer(n_layers=2, n_jobs=2).fit_transform(X)
         cv = _cross_validate(X, n_jobs=-1)
-    return graphs, layered, cv
+        predictions = _protocols(graphs, n_jobs=-1)
+    return graphs, layered, cv, predictions
 
 
 def test_dask_local_cluster_equals_serial(serial):

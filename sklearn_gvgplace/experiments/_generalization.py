@@ -18,6 +18,7 @@ from sklearn.metrics import confusion_matrix
 from .._graph import NodeTable
 from ..metrics._labeled import _labeled_rows
 from ..utils import UNLABELED, labeled_mask
+from ..utils._parallel import parallel_starmap
 from ._real_maps import IPA_FILES, LABEL_SPACES, to_label_space
 
 __all__ = [
@@ -270,6 +271,51 @@ def _predictions(model, X):
     return out
 
 
+def _fold_table(fold, maps, synthetic, transductive):
+    """A fold's training table, the rows of each test map in it (transductive)
+    or the test maps themselves (inductive)."""
+    graphs, position = _training_graphs(fold, maps, synthetic, transductive)
+    X = NodeTable.from_graphs(graphs)
+    if transductive:
+        tests = {n: X.map_ids == position[n] for n in fold.test}
+    else:
+        tests = {n: maps[n] for n in fold.test}
+    return X, tests
+
+
+def _protocol_jobs(protocol, estimators, maps, synthetic, transductive):
+    """One task per fold and estimator; a fold's table is built once, when
+    its first task is dispatched."""
+    for fold in protocol.folds:
+        X, tests = _fold_table(fold, maps, synthetic, transductive)
+        for estimator in estimators.values():
+            yield estimator, X, tests
+
+
+def _fit_predict(estimator, X, tests):
+    """Fit a clone on a fold; its fit time, training labels and predictions.
+
+    ``tests`` maps each test map to its rows of ``X`` (transductive) or to
+    the map itself; the predictions are ``_predictions`` per test map.
+    """
+    start = time.perf_counter()
+    model = clone(estimator).fit(X, X.labels)
+    fit_time = time.perf_counter() - start
+    found = {}
+    every = None
+    for name, rows_or_graph in tests.items():
+        if isinstance(rows_or_graph, np.ndarray):
+            if every is None:
+                every = _predictions(model, X)
+            found[name] = {
+                key: (p[rows_or_graph], None if c is None else c[rows_or_graph])
+                for key, (p, c) in every.items()
+            }
+        else:
+            found[name] = _predictions(model, NodeTable.from_graphs([rows_or_graph]))
+    return fit_time, X.labels, found
+
+
 def run_protocols(
     estimators,
     protocols,
@@ -278,6 +324,7 @@ def run_protocols(
     synthetic=(),
     transductive=True,
     progress=False,
+    n_jobs=None,
 ):
     """Fit and score estimators on cross-building protocols.
 
@@ -305,6 +352,10 @@ def run_protocols(
         Put the test maps, unlabelled, into training.
     progress : bool, default=False
         Print one line per fit to stderr.
+    n_jobs : int, default=None
+        Fits (one per fold and estimator) in parallel, through joblib (so on
+        a Dask or Ray cluster under ``joblib.parallel_config``). None means 1.
+        The results do not depend on it.
 
     Returns
     -------
@@ -320,68 +371,60 @@ def run_protocols(
     synthetic = list(synthetic)
     out = {"protocols": [], "predictions": {}, "transductive": bool(transductive)}
     for protocol in protocols:
-        rows = []
         for k, fold in enumerate(protocol.folds):
             if not fold.train and not synthetic:
                 raise ValueError(
                     f"run_protocols: protocol {protocol.name!r} fold {k} has no "
                     "labelled map; pass synthetic buildings."
                 )
-            graphs, position = _training_graphs(fold, maps, synthetic, transductive)
-            X = NodeTable.from_graphs(graphs)
-            y = X.labels
-            for name, estimator in estimators.items():
-                start = time.perf_counter()
-                model = clone(estimator).fit(X, y)
-                fit_time = time.perf_counter() - start
-                if transductive:
-                    every = _predictions(model, X)
-                for test_name in fold.test:
-                    graph = maps[test_name]
-                    if transductive:
-                        rows_m = X.map_ids == position[test_name]
-                        found = {
-                            key: (p[rows_m], None if c is None else c[rows_m])
-                            for key, (p, c) in every.items()
+    for protocol in protocols:
+        rows = []
+        jobs = _protocol_jobs(protocol, estimators, maps, synthetic, transductive)
+        fits = parallel_starmap(
+            _fit_predict, jobs, n_jobs=n_jobs, return_as="generator"
+        )
+        for (k, fold), name in (
+            (kf, name) for kf in enumerate(protocol.folds) for name in estimators
+        ):
+            fit_time, y, found_per_map = next(fits)
+            for test_name in fold.test:
+                graph = maps[test_name]
+                classes = sorted(
+                    set(LABEL_SPACES[fold.label_space])
+                    | set(np.unique(graph.labels).tolist()) - {UNLABELED}
+                )
+                for suffix, (pred, conf) in found_per_map[test_name].items():
+                    label = f"{name}{suffix}"
+                    scores = score_map(
+                        graph.labels, pred, train_labels=y, classes=classes
+                    )
+                    rows.append(
+                        {
+                            "protocol": protocol.name,
+                            "estimator": label,
+                            "map": test_name,
+                            "fold": k,
+                            "train": list(fold.train),
+                            **scores,
+                            "fit_time": fit_time,
                         }
-                    else:
-                        found = _predictions(model, NodeTable.from_graphs([graph]))
-                    classes = sorted(
-                        set(LABEL_SPACES[fold.label_space])
-                        | set(np.unique(graph.labels).tolist()) - {UNLABELED}
                     )
-                    for suffix, (pred, conf) in found.items():
-                        label = f"{name}{suffix}"
-                        scores = score_map(
-                            graph.labels, pred, train_labels=y, classes=classes
-                        )
-                        rows.append(
-                            {
-                                "protocol": protocol.name,
-                                "estimator": label,
-                                "map": test_name,
-                                "fold": k,
-                                "train": list(fold.train),
-                                **scores,
-                                "fit_time": fit_time,
-                            }
-                        )
-                        key = f"{protocol.name}|{k}|{label}|{test_name}"
-                        out["predictions"][key] = pred.tolist()
-                        if conf is not None:
-                            out.setdefault("confidences", {})[key] = conf.tolist()
-                if progress:
-                    accs = [
-                        r["accuracy"]
-                        for r in rows
-                        if r["fold"] == k and r["estimator"] == name
-                    ]
-                    print(
-                        f"[{protocol.name} fold {k}] {name}: fit {fit_time:.1f} s, "
-                        f"last acc {100 * accs[-1]:.1f}%",
-                        file=sys.stderr,
-                        flush=True,
-                    )
+                    key = f"{protocol.name}|{k}|{label}|{test_name}"
+                    out["predictions"][key] = pred.tolist()
+                    if conf is not None:
+                        out.setdefault("confidences", {})[key] = conf.tolist()
+            if progress:
+                accs = [
+                    r["accuracy"]
+                    for r in rows
+                    if r["fold"] == k and r["estimator"] == name
+                ]
+                print(
+                    f"[{protocol.name} fold {k}] {name}: fit {fit_time:.1f} s, "
+                    f"last acc {100 * accs[-1]:.1f}%",
+                    file=sys.stderr,
+                    flush=True,
+                )
         out["protocols"].append(
             {"name": protocol.name, "description": protocol.description, "rows": rows}
         )

@@ -7,6 +7,7 @@ The package never schedules work itself: its ``n_jobs`` loops go through
 
 from numbers import Integral
 
+from joblib.parallel import get_active_backend
 from sklearn.utils.parallel import Parallel, delayed
 
 __all__ = ["parallel_starmap", "worker_env"]
@@ -24,7 +25,7 @@ _THREAD_VARIABLES = (
 )
 
 
-def parallel_starmap(func, jobs, *, n_jobs=None, **parallel_params):
+def parallel_starmap(func, jobs, *, n_jobs=None, return_as="list", **parallel_params):
     """``[func(*args) for args in jobs]``, in parallel when ``n_jobs`` asks.
 
     ``n_jobs=None`` or ``1`` runs the jobs here, in order. joblib's Dask and
@@ -36,23 +37,33 @@ def parallel_starmap(func, jobs, *, n_jobs=None, **parallel_params):
     func : callable
         Picklable (module-level) when the backend uses processes.
     jobs : iterable of tuple
-        Positional arguments of each call.
+        Positional arguments of each call, consumed as the calls are made.
     n_jobs : int, default=None
         Passed to :class:`joblib.Parallel`; None means 1.
+    return_as : {"list", "generator"}, default="list"
+        A generator gives each result, in order, as soon as it is there (on
+        backends that can stream them, all at the end on the others).
     **parallel_params : dict
         Other :class:`joblib.Parallel` parameters (``prefer``, ...).
 
     Returns
     -------
-    results : list
+    results : list or generator
         One result per job, in the order of ``jobs``.
     """
-    jobs = list(jobs)
-    if n_jobs is None or n_jobs == 1 or len(jobs) < 2:
-        return [func(*args) for args in jobs]
-    return Parallel(n_jobs=n_jobs, **parallel_params)(
-        delayed(func)(*args) for args in jobs
+    if return_as not in ("list", "generator"):
+        raise ValueError(f"return_as must be 'list' or 'generator'; got {return_as!r}.")
+    if n_jobs is None or n_jobs == 1:
+        results = (func(*args) for args in jobs)
+        return list(results) if return_as == "list" else results
+    stream = return_as == "generator" and getattr(
+        get_active_backend()[0], "supports_return_generator", False
     )
+    # Ray's backend cannot stream its results: they come all at once.
+    results = Parallel(
+        n_jobs=n_jobs, return_as="generator" if stream else "list", **parallel_params
+    )(delayed(func)(*args) for args in jobs)
+    return iter(results) if return_as == "generator" else results
 
 
 def worker_env(n_threads=1):

@@ -199,6 +199,16 @@ def test_run_protocols_on_tiny_maps():
     assert "majority" in text and "**mean**" in text and "class 3" in text
     with pytest.raises(ValueError, match="no labelled map"):
         run_protocols({"logreg": _cheap_estimator()}, protocols[1:], maps)
+    # The fits in parallel (processes: the tasks pickle) give the same results.
+    both = {"logreg": _cheap_estimator(), "again": _cheap_estimator()}
+    serial = run_protocols(both, protocols, maps, synthetic=[syn])
+    parallel = run_protocols(both, protocols, maps, synthetic=[syn], n_jobs=2)
+    assert parallel["predictions"] == serial["predictions"]
+    for a, b in zip(parallel["protocols"], serial["protocols"]):
+        drop = [{k: v for k, v in r.items() if k != "fit_time"} for r in a["rows"]]
+        assert drop == [
+            {k: v for k, v in r.items() if k != "fit_time"} for r in b["rows"]
+        ]
 
 
 # -------------------------------------------------------- furnished loader

@@ -3,7 +3,8 @@
 import threading
 
 import pytest
-from joblib import parallel_config
+from joblib import parallel_config, register_parallel_backend
+from joblib._parallel_backends import ThreadingBackend
 
 from sklearn_gvgplace.utils import worker_env
 from sklearn_gvgplace.utils._parallel import parallel_starmap
@@ -43,3 +44,22 @@ def test_worker_env():
     for bad in [0, 1.5, True, "1"]:
         with pytest.raises(ValueError, match="n_threads"):
             worker_env(bad)
+
+
+class _NoStreamBackend(ThreadingBackend):
+    # Like Ray's joblib backend, which cannot stream its results.
+    supports_return_generator = False
+
+
+@pytest.mark.parametrize("backend", ["threading", "no-stream"])
+@pytest.mark.parametrize("n_jobs", [None, 2])
+def test_parallel_starmap_generator(backend, n_jobs):
+    register_parallel_backend("no-stream", _NoStreamBackend)
+    with parallel_config(backend=backend):
+        out = parallel_starmap(
+            _where, [(i, 0) for i in range(4)], n_jobs=n_jobs, return_as="generator"
+        )
+        assert not isinstance(out, list)
+        assert [r for r, _ in out] == [0, 1, 2, 3]
+    with pytest.raises(ValueError, match="return_as"):
+        parallel_starmap(_where, [(1, 2)], return_as="tuple")
