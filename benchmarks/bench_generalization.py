@@ -42,6 +42,7 @@ def main(argv=None):
     parser.add_argument("--inductive", action="store_true")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--n-jobs", type=int, default=None, help="parallel fits")
     args = parser.parse_args(argv)
     if not args.data_dir.is_dir():
         raise SystemExit(f"no data folder at {args.data_dir}")
@@ -68,6 +69,7 @@ def main(argv=None):
         synthetic=synthetic,
         transductive=not args.inductive,
         progress=True,
+        n_jobs=args.n_jobs,
     )
     print(format_protocol_tables(results))
     print(f"wall time {time.perf_counter() - start:.1f} s")
