@@ -7,9 +7,10 @@ layer and the fusion. The table is made of synthetic buildings (10 of
 realistic variety from the dataset cache, ``--cache-dir``, cycled), as many
 as reach ``n`` nodes;
 each size runs in a fresh process so that its peak resident memory is its
-own. Prints nodes, time, peak RSS, and the RSS above a process that only
-loaded the buildings (the cost of transform + predict) per node; the issue's
-target is that figure flat within 20 % from 10 k to 1 M nodes.
+own. Prints nodes, time, peak RSS, and the peak above a process that has
+loaded the buildings and the model and labelled one building (so numba's
+kernels are compiled): the cost of transform + predict, per node. The
+issue's target is that figure flat within 20 % from 10 k to 1 M nodes.
 
     python benchmarks/bench_memory_per_node.py [--sizes 10000 100000 1000000]
 """
@@ -45,12 +46,18 @@ def run_one(n_nodes, cache_dir, predict):
         graphs.append(g)
         total += g.n_nodes
     X = NodeTable.from_graphs(graphs)
-    base = _peak_gb()
     model = None
     if predict:
         from sklearn_gvgplace.pretrained import load_pretrained
 
         model = load_pretrained()
+    # The fixed costs (the model, numba's compiled kernels) out of the way.
+    warm = NodeTable.from_graphs(buildings[:1])
+    warm_layers = (model[0] if model is not None else _transformer()).transform(warm)
+    if model is not None:
+        model[-1].predict(warm_layers)
+    del warm, warm_layers
+    base = _peak_gb()
     start = time.perf_counter()
     layered = (model[0] if model is not None else _transformer()).transform(X)
     transform_s = time.perf_counter() - start

@@ -22,6 +22,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions, validate_params
 
 from ..._graph import PAPER_CLASS_NAMES, OccupancyGrid
+from ...utils._parallel import parallel_starmap
 from ...utils._sensor import DEFAULT_MAX_RANGE
 from .._cache import BuildingCache, json_key
 from .._grid_geometry import small_obstacles
@@ -719,14 +720,7 @@ def make_buildings(
         keys = [_cache_key(style, params) for style, params in jobs]
         cached = cache.load_all(keys)
         jobs = [job for job, graph in zip(jobs, cached) if graph is None]
-    if n_jobs is None or n_jobs == 1:
-        graphs = [_make_one(style, params) for style, params in jobs]
-    else:
-        from joblib import Parallel, delayed
-
-        graphs = Parallel(n_jobs=n_jobs)(
-            delayed(_make_one)(style, params) for style, params in jobs
-        )
+    graphs = parallel_starmap(_make_one, jobs, n_jobs=n_jobs)
     if cache_dir is not None:
         graphs = cache.store_missing(keys, cached, graphs)
     for g in graphs:
