@@ -46,6 +46,12 @@ def buildings(n, scale):
     return make_buildings(n, scale=scale, random_state=0, n_jobs=-1)
 
 
+# The refit on all maps after the search is one fit, serial whatever the
+# workers (Amdahl: with 12 fold fits it caps 2 workers at about 1.8x);
+# --refit times it too.
+REFIT = False
+
+
 def grid_search(X):
     pipe = make_gvg_pipeline(
         n_layers=2,
@@ -56,7 +62,12 @@ def grid_search(X):
         torch_num_threads=1,
     )
     search = GridSearchCV(
-        pipe, GRID, scoring=labeled_accuracy, cv=GroupKFold(n_splits=3), n_jobs=-1
+        pipe,
+        GRID,
+        scoring=labeled_accuracy,
+        cv=GroupKFold(n_splits=3),
+        n_jobs=-1,
+        refit=REFIT,
     )
     return search.fit(X, X.labels, groups=X.map_ids)
 
@@ -188,7 +199,12 @@ def main():
     parser.add_argument("--n-buildings", type=int, default=8)
     parser.add_argument("--scale", type=float, default=1.0, help="building size")
     parser.add_argument("--ray", action="store_true", help="also Ray, 2 CPUs")
+    parser.add_argument(
+        "--refit", action="store_true", help="time the search's final refit too"
+    )
     args = parser.parse_args()
+    global REFIT
+    REFIT = args.refit
 
     X = NodeTable.from_graphs(make_buildings(3, scale=0.3, random_state=0))
     print(f"{os.cpu_count()} cores, {len(X)} places in the grid search; {load()}")
