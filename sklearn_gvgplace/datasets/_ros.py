@@ -292,7 +292,8 @@ def write_ros_map(grid, yaml_path, *, image_name=None):
     grid : OccupancyGrid
         The map (resolution and origin are written to the YAML).
     yaml_path : str or path-like
-        The YAML file to write; the image is written beside it.
+        The YAML file to write (its folder is created if missing); the image
+        is written beside it.
     image_name : str, default=None
         File name of the image; None: the YAML's stem with ``.pgm``.
 
@@ -318,6 +319,11 @@ def write_ros_map(grid, yaml_path, *, image_name=None):
 
     yaml_path = Path(yaml_path)
     image_name = f"{yaml_path.stem}.pgm" if image_name is None else str(image_name)
+    if yaml_path.parent.exists() and not yaml_path.parent.is_dir():
+        raise ValueError(
+            f"write_ros_map: {str(yaml_path.parent)!r} is a file, not a folder."
+        )
+    yaml_path.parent.mkdir(parents=True, exist_ok=True)
     pixels = np.where(grid.occupied, 0, np.where(grid.unknown, 205, 254))
     Image.fromarray(pixels.astype(np.uint8)).save(yaml_path.parent / image_name)
     x, y, yaw = (float(v) for v in grid.origin)

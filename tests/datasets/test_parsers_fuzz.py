@@ -672,3 +672,19 @@ def test_labelled_grid_checks(tmp_path):
     Image.fromarray(np.stack([img] * 3, axis=2)).save(path)
     with pytest.raises(ValueError, match=r"floor\.png.*mode 'RGB'"):
         load_labeled_grid(path)
+
+
+def test_write_ros_map_makes_its_folder_and_round_trips(tmp_path):
+    from sklearn_gvgplace.datasets import (
+        make_office_building,
+        read_ros_map,
+        write_ros_map,
+    )
+
+    grid = make_office_building(scale=0.3, random_state=0).grid
+    path = write_ros_map(grid, tmp_path / "new" / "deeper" / "floor.yaml")
+    back = read_ros_map(path).grid
+    np.testing.assert_array_equal(back.occupied, grid.occupied)
+    (tmp_path / "afile").write_text("x")
+    with pytest.raises(ValueError, match="is a file, not a folder"):
+        write_ros_map(grid, tmp_path / "afile" / "floor.yaml")
