@@ -3,7 +3,9 @@
 ``load_pretrained()`` returns the default pipeline fitted on synthetic
 buildings and on every labelled real map the package is tested on; the file
 ships inside the package, saved without pickle. ``python -m
-sklearn_gvgplace.pretrained build --data-dir PATH`` rebuilds it bit for bit.
+sklearn_gvgplace.pretrained build --data-dir PATH`` rebuilds it: two builds by
+the same version are the same file bit for bit (the shipped one was built by
+0.1.0, whose virtual scans clamped differently; see the changelog).
 """
 
 from ._model import (

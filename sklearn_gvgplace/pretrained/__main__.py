@@ -12,7 +12,8 @@ _DEFAULT_OUT = Path(__file__).resolve().parent / "_data" / PRETRAINED_FILE
 def main(argv=None):
     parser = argparse.ArgumentParser(
         prog="python -m sklearn_gvgplace.pretrained",
-        description="Rebuild the pretrained model (bit for bit, one torch thread).",
+        description="Rebuild the pretrained model (one torch thread, same file "
+        "each time).",
     )
     sub = parser.add_subparsers(dest="command", required=True)
     build = sub.add_parser("build", help="train and save the shipped model")

@@ -71,7 +71,7 @@ def build_pretrained(
     with its defaults, fitted on the synthetic buildings of
     :func:`~sklearn_gvgplace.experiments.make_synthetic_training_set` and every
     labelled real map of ``data_dir`` (:func:`pretrained_training_maps`), with
-    one torch thread so that a rebuild gives the same file bit for bit.
+    one torch thread so that two builds give the same file bit for bit.
 
     Parameters
     ----------
