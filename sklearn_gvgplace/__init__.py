@@ -45,6 +45,7 @@ _RENAMED = {
     "labelled_accuracy": "labeled_accuracy",
     "labelled_accuracy_score": "labeled_accuracy_score",
 }
+_RENAMED_RESOLVER = None
 
 
 def __getattr__(name):
@@ -55,24 +56,20 @@ def __getattr__(name):
         globals()[name] = value
         return value
     if name in _RENAMED:
-        from .utils._deprecation import renamed_names_getattr
-
-        resolve = renamed_names_getattr(
-            __name__, _RENAMED, since="0.2.0", removed="0.4.0", stacklevel=3
-        )
-        globals()["__getattr__"] = _lazy_then(resolve)
-        return resolve(name)
+        return _renamed_getattr()(name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-def _lazy_then(resolve_renamed):
-    """This module's __getattr__ with the renamed names served by one resolver."""
-    lazy = __getattr__
+def _renamed_getattr():
+    """The resolver of the renamed names, made once (it warns once a name)."""
+    global _RENAMED_RESOLVER
+    if _RENAMED_RESOLVER is None:
+        from .utils._deprecation import renamed_names_getattr
 
-    def getattr_(name):
-        return resolve_renamed(name) if name in _RENAMED else lazy(name)
-
-    return getattr_
+        _RENAMED_RESOLVER = renamed_names_getattr(
+            __name__, _RENAMED, since="0.2.0", removed="0.4.0", stacklevel=3
+        )
+    return _RENAMED_RESOLVER
 
 
 def __dir__():

@@ -200,25 +200,6 @@ def graph_weights(
     return symmetric_csr(n_nodes, i, j, s)
 
 
-def _join_rows(arrays):
-    """``np.concatenate`` of row blocks, keeping a shared row a broadcast view.
-
-    Above layer 1 every node's beam angles are the same row: joined as a view
-    they cost nothing instead of 8 bytes per beam and node.
-    """
-    first = arrays[0]
-    if first.ndim == 2 and all(
-        a.strides[0] == 0 and a.shape[1:] == first.shape[1:] for a in arrays
-    ):
-        row = first[0] if first.shape[0] else None
-        if row is not None and all(
-            a.shape[0] == 0 or np.array_equal(a[0], row) for a in arrays
-        ):
-            n = sum(a.shape[0] for a in arrays)
-            return np.broadcast_to(row, (n, *first.shape[1:]))
-    return np.concatenate(arrays)
-
-
 def _interpolate_circular(virtual, max_range):
     """r-hat: missing beams filled by circular linear interpolation of the hits."""
     n, k = virtual.shape
@@ -424,7 +405,16 @@ class MultiLayerGVGTransformer(
             # held at once.
             fields = {}
             for key in ("features", "completeness", "positions", "ranges", "angles"):
-                fields[key] = _join_rows([p.pop(key) for p in parts])
+                blocks = [p.pop(key) for p in parts]
+                if key == "angles" and level > 0:
+                    # Every node above layer 1 has the same beam angles: one
+                    # row as a view costs nothing, not 8 bytes a beam and node.
+                    blocks = np.broadcast_to(
+                        self._virtual_angles(), fields["ranges"].shape
+                    )
+                else:
+                    blocks = np.concatenate(blocks)
+                fields[key] = blocks
             order = slice(None)
             if level == 0:
                 # Put layer 0 in row order; the next layer's parents follow.
@@ -475,6 +465,10 @@ class MultiLayerGVGTransformer(
             if g.scans is None:
                 raise ValueError(f"map {g.name!r} has no scans.")
 
+    def _virtual_angles(self):
+        """Angles of the virtual beams, evenly over 360 degrees from 0."""
+        return 2 * np.pi * np.arange(self.n_virtual_beams) / self.n_virtual_beams
+
     def _layers_of_map(self, graph):
         """Per-layer arrays of one map (indices local to the map)."""
         max_range = float(self.max_range)
@@ -490,9 +484,7 @@ class MultiLayerGVGTransformer(
             "angles": angles,
         }
         levels = [level]
-        virtual_angles = (
-            2 * np.pi * np.arange(self.n_virtual_beams) / self.n_virtual_beams
-        )
+        virtual_angles = self._virtual_angles()
         for depth in range(1, self.n_layers):
             below = levels[-1]
             n = below["positions"].shape[0]

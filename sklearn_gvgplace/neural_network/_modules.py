@@ -1,7 +1,9 @@
 """Private torch modules and skorch plumbing of GraphRegularizedSAEClassifier."""
 
 import numpy as np
+import scipy.sparse as sp
 import torch
+from scipy.sparse.csgraph import breadth_first_order, connected_components
 from skorch import NeuralNet
 from skorch.callbacks import PassthroughScoring
 from skorch.utils import to_tensor
@@ -139,8 +141,6 @@ class NeighborhoodBatchIterator:
     """
 
     def __init__(self, dataset, batch_size, graph, generator, **kwargs):
-        import scipy.sparse as sp
-
         self.dataset = dataset
         self.batch_size = int(batch_size)
         self.generator = generator
@@ -154,27 +154,22 @@ class NeighborhoodBatchIterator:
             (np.ones(2 * rows.size), (np.r_[rows, cols], np.r_[cols, rows])),
             shape=(n, n),
         )
-        self._n_components, self._component = sp.csgraph.connected_components(
-            self._adjacency, directed=False
-        )
+        n_components, component = connected_components(self._adjacency, directed=False)
+        # The rows of each component, fixed for the whole fit.
+        members = np.argsort(component, kind="stable")
+        starts = np.searchsorted(component[members], np.arange(n_components + 1))
+        self._components = [members[a:b] for a, b in zip(starts[:-1], starts[1:])]
 
     def __len__(self):
         return -(-len(self.dataset) // self.batch_size)
 
     def _epoch_order(self):
         """Rows in the order of one epoch: components shuffled, each BFS."""
-        from scipy.sparse.csgraph import breadth_first_order
-
         seed = int(torch.randint(2**31 - 1, (1,), generator=self.generator))
         rng = np.random.default_rng(seed)
-        members = np.argsort(self._component, kind="stable")
-        starts = np.searchsorted(
-            self._component[members], np.arange(self._n_components)
-        )
-        sizes = np.diff(np.r_[starts, members.size])
         parts = []
-        for c in rng.permutation(self._n_components):
-            nodes = members[starts[c] : starts[c] + sizes[c]]
+        for c in rng.permutation(len(self._components)):
+            nodes = self._components[c]
             root = nodes[rng.integers(nodes.size)]
             if nodes.size == 1:
                 parts.append(nodes)
