@@ -19,6 +19,7 @@ import torch
 
 from sklearn_gvgplace.experiments import (
     PROTOCOL_NAMES,
+    calibration_summary,
     format_protocol_tables,
     load_real_maps,
     make_protocols,
@@ -43,6 +44,13 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--n-jobs", type=int, default=None, help="parallel fits")
+    parser.add_argument(
+        "--calibrate",
+        type=int,
+        default=None,
+        metavar="K",
+        help="calibrate on K folds of held-out training maps",
+    )
     args = parser.parse_args(argv)
     if not args.data_dir.is_dir():
         raise SystemExit(f"no data folder at {args.data_dir}")
@@ -59,7 +67,10 @@ def main(argv=None):
         file=sys.stderr,
     )
     estimators = protocol_estimators(
-        args.estimators, random_state=args.seed, params=json.loads(args.params)
+        args.estimators,
+        random_state=args.seed,
+        params=json.loads(args.params),
+        calibrate_cv=args.calibrate,
     )
     print(f"estimators: {estimators}", file=sys.stderr)
     results = run_protocols(
@@ -72,6 +83,13 @@ def main(argv=None):
         n_jobs=args.n_jobs,
     )
     print(format_protocol_tables(results))
+    for name in estimators:
+        if "confidences" in results:
+            s = calibration_summary(results, name, maps)
+            print(
+                f"{name}: expected calibration error {100 * s['ece']:.1f}% over "
+                f"{s['n']} test nodes"
+            )
     print(f"wall time {time.perf_counter() - start:.1f} s")
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))

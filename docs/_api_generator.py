@@ -58,6 +58,7 @@ SECTIONS = [
                     "transductive_cross_validate",
                 ],
             ),
+            ("Calibrated confidence", ["MapCalibratedClassifierCV"]),
             ("Baselines", ["LaserScanFeatures", "GraphCRFClassifier"]),
         ],
     ),
@@ -164,7 +165,7 @@ SECTIONS = [
     (
         "sklearn_gvgplace.metrics",
         "``sklearn_gvgplace.metrics``: scores that ignore unlabelled rows",
-        "See :doc:`semi_supervised`.",
+        "See :doc:`semi_supervised` and :doc:`user_guide/calibration`.",
         [
             (
                 "Metrics",
@@ -173,8 +174,15 @@ SECTIONS = [
                     "labeled_accuracy_score",
                     "labeled_confusion_matrix",
                 ],
-            )
+            ),
+            ("Calibration", ["expected_calibration_error", "reliability_bins"]),
         ],
+    ),
+    (
+        "sklearn_gvgplace.calibration",
+        "``sklearn_gvgplace.calibration``: confidence calibrated on held-out maps",
+        "See :doc:`user_guide/calibration`.",
+        [("Calibration", ["MapCalibratedClassifierCV", "fit_temperature"])],
     ),
     (
         "sklearn_gvgplace.model_selection",

@@ -228,7 +228,9 @@ def _cmd_benchmark(args):
         f"{len(maps)} real maps, {len(synthetic)} synthetic buildings; protocols: "
         + ", ".join(p.name for p in protocols),
     )
-    estimators = ex.protocol_estimators(args.estimators, random_state=args.seed)
+    estimators = ex.protocol_estimators(
+        args.estimators, random_state=args.seed, calibrate_cv=args.calibrate
+    )
     results = ex.run_protocols(
         estimators,
         protocols,
@@ -238,6 +240,16 @@ def _cmd_benchmark(args):
         progress=not args.quiet,
     )
     tables = ex.format_protocol_tables(results)
+    calibration = {
+        name: ex.calibration_summary(results, name, maps)
+        for name in estimators
+        if any(k.split("|")[2] == name for k in results.get("confidences", {}))
+    }
+    for name, summary in calibration.items():
+        tables += (
+            f"\n{name}: expected calibration error {100 * summary['ece']:.1f} % "
+            f"over {summary['n']} test nodes\n"
+        )
     figures = ex.save_worst_map_figures(results, maps, out, write=_write_figure)
     record = {
         "parameters": {
@@ -246,8 +258,10 @@ def _cmd_benchmark(args):
             "estimators": list(estimators),
             "n_synthetic": len(synthetic),
             "transductive": not args.inductive,
+            "calibrate": args.calibrate,
             "seed": args.seed,
         },
+        "calibration": calibration,
         "versions": _versions(),
         "summary": ex.summarize_protocols(results),
         "wall_time_s": time.perf_counter() - started,
@@ -518,6 +532,13 @@ def _parser():
         "--inductive",
         action="store_true",
         help="keep the test maps out of training (default: unlabelled in it)",
+    )
+    bench.add_argument(
+        "--calibrate",
+        type=int,
+        default=None,
+        metavar="K",
+        help="calibrate predict_proba on K folds of held-out training maps",
     )
     bench.add_argument("--quick", action="store_true", help="2 synthetic buildings")
     bench.set_defaults(func=_cmd_benchmark)

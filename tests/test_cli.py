@@ -127,15 +127,20 @@ def test_benchmark_writes_tables_with_trivial_baselines(tmp_path):
     out = tmp_path / "bench"
     args = ["benchmark", "--data-dir", str(DATA), "--protocols", "cold-sa-fr"]
     args += ["--estimators", "SVM", "--synthetic", "1", "--out", str(out), "--quiet"]
-    assert main(args) == 0
+    assert main([*args, "--calibrate", "2"]) == 0
     record = json.loads((out / "results.json").read_text())
     rows = record["protocols"][0]["rows"]
     assert {r["map"] for r in rows} == {f"Freiburg/seq{i}" for i in (1, 2, 3)}
     for r in rows:
         assert 0 <= r["accuracy"] <= 1 and 0 < r["majority"] <= 1
     assert record["summary"]["cold-sa-fr"]["SVM"]["n_maps"] == 3
+    # Calibrated on held-out training maps; the ECE is over the test nodes.
+    assert record["parameters"]["calibrate"] == 2
+    assert 0 <= record["calibration"]["SVM"]["ece"] <= 1
+    assert record["calibration"]["SVM"]["n"] == sum(r["n"] for r in rows)
     text = (out / "results.md").read_text()
     assert "majority" in text and "stratified" in text
+    assert "expected calibration error" in text
     assert Image.open(out / "worst-cold-sa-fr.png").format == "PNG"
 
 

@@ -25,6 +25,7 @@ from sklearn_gvgplace import (
     MultiLayerGVGTransformer,
 )
 from sklearn_gvgplace.baselines import LabeledOnlyClassifier
+from sklearn_gvgplace.calibration import MapCalibratedClassifierCV
 
 # Small and single-threaded: fast, and torch's OpenMP threads only slow tiny
 # problems down on a shared 2-core machine. sort_beams=False: scikit-learn's
@@ -43,9 +44,11 @@ SAE_FOR_CHECKS = dict(
 ESTIMATORS = [
     ConfidenceTreeFuser(LogisticRegression(max_iter=200)),
     GraphRegularizedSAEClassifier(**SAE_FOR_CHECKS),
+    GraphRegularizedSAEClassifier(**SAE_FOR_CHECKS, hand_features=True),
     GraphCRFClassifier(LogisticRegression()),
     GraphCRFClassifier(LogisticRegression(), pairwise_weight=1.5, cv=None),
     LabeledOnlyClassifier(LogisticRegression()),
+    MapCalibratedClassifierCV(LabeledOnlyClassifier(LogisticRegression())),
     LaserScanFeatures(),
     LaserScanFeatures(fov=2 * np.pi, gap_thresholds=(0.1,)),
 ]
@@ -79,6 +82,7 @@ EXPECTED_FAILED_CHECKS = {
         ),
     },
     LabeledOnlyClassifier: {"check_classifiers_classes": SEMI_SUPERVISED},
+    MapCalibratedClassifierCV: {"check_classifiers_classes": SEMI_SUPERVISED},
     LaserScanFeatures: {"check_estimators_nan_inf": NO_RETURN},
 }
 
@@ -94,11 +98,11 @@ def test_sklearn_compatible(estimator, check):
 
 def test_every_public_estimator_is_checked():
     import sklearn_gvgplace
-    from sklearn_gvgplace import baselines
+    from sklearn_gvgplace import baselines, calibration
 
     public = {
         obj
-        for module in (sklearn_gvgplace, baselines)
+        for module in (sklearn_gvgplace, baselines, calibration)
         for obj in (getattr(module, name) for name in module.__all__)
         if isinstance(obj, type) and hasattr(obj, "get_params")
     }

@@ -244,9 +244,9 @@ def _training_graphs(fold, maps, synthetic, transductive):
 
 
 def _predictions(model, X):
-    """``{"": (labels, confidence)}``, plus ``{" L<l>": (labels, None)}`` per layer.
+    """``{"": (labels, proba)}``, plus ``{" L<l>": (labels, None)}`` per layer.
 
-    The confidence is the probability of each label (None without
+    ``proba`` is ``(classes, probabilities)`` (None without
     ``predict_proba``); a pipeline ending in a multi-layer
     :class:`~sklearn_gvgplace.ConfidenceTreeFuser` also gives each layer's own
     labels, spread down to the layer-1 nodes (the paper's per-layer tables).
@@ -256,7 +256,7 @@ def _predictions(model, X):
         # The layers are built once and serve the fused and per-layer labels.
         layered = model[:-1].transform(X)
         proba = np.asarray(last.predict_proba(layered))
-        out = {"": (last.classes_[proba.argmax(axis=1)], proba.max(axis=1))}
+        out = {"": (last.classes_[proba.argmax(axis=1)], (last.classes_, proba))}
         for level in range(len(last.estimators_)):
             out[f" L{level + 1}"] = (
                 np.asarray(last.predict_layer(layered, level)),
@@ -264,8 +264,8 @@ def _predictions(model, X):
             )
     elif hasattr(model, "predict_proba"):
         proba = np.asarray(model.predict_proba(X))
-        pred = np.asarray(model.classes_)[proba.argmax(axis=1)]
-        out = {"": (pred, proba.max(axis=1))}
+        classes = np.asarray(model.classes_)
+        out = {"": (classes[proba.argmax(axis=1)], (classes, proba))}
     else:
         out = {"": (np.asarray(model.predict(X)), None)}
     return out
@@ -293,7 +293,8 @@ def _protocol_jobs(protocol, estimators, maps, synthetic, transductive):
 
 
 def _fit_predict(estimator, X, tests):
-    """Fit a clone on a fold; its fit time, training labels and predictions.
+    """Fit a clone on a fold; its fit time, training labels, predictions and
+    fitted temperature (None unless the model is calibrated).
 
     ``tests`` maps each test map to its rows of ``X`` (transductive) or to
     the map itself; the predictions are ``_predictions`` per test map.
@@ -301,6 +302,7 @@ def _fit_predict(estimator, X, tests):
     start = time.perf_counter()
     model = clone(estimator).fit(X, X.labels)
     fit_time = time.perf_counter() - start
+    temperature = getattr(model, "temperature_", None)
     found = {}
     every = None
     for name, rows_or_graph in tests.items():
@@ -308,12 +310,15 @@ def _fit_predict(estimator, X, tests):
             if every is None:
                 every = _predictions(model, X)
             found[name] = {
-                key: (p[rows_or_graph], None if c is None else c[rows_or_graph])
+                key: (
+                    p[rows_or_graph],
+                    None if c is None else (c[0], c[1][rows_or_graph]),
+                )
                 for key, (p, c) in every.items()
             }
         else:
             found[name] = _predictions(model, NodeTable.from_graphs([rows_or_graph]))
-    return fit_time, X.labels, found
+    return fit_time, X.labels, found, temperature
 
 
 def run_protocols(
@@ -363,8 +368,12 @@ def run_protocols(
         ``protocols``: a list with, per protocol, ``name``, ``description``
         and ``rows`` (one per estimator and test map: ``protocol``,
         ``estimator``, ``map``, ``fold``, ``train``, the :func:`score_map`
-        scores, ``fit_time``); ``predictions``: per (protocol, fold,
-        estimator, map) the predicted labels.
+        scores, ``fit_time`` and, for a calibrated estimator, its
+        ``temperature``); ``predictions``: per (protocol, fold,
+        estimator, map), keyed ``"protocol|fold|estimator|map"``, the
+        predicted labels; for estimators with ``predict_proba``, under the
+        same keys, ``confidences`` (the probability of each predicted label)
+        and ``probabilities`` (``classes`` and the rows of ``proba``).
     """
     import sys
 
@@ -386,14 +395,15 @@ def run_protocols(
         for (k, fold), name in (
             (kf, name) for kf in enumerate(protocol.folds) for name in estimators
         ):
-            fit_time, y, found_per_map = next(fits)
+            fit_time, y, found_per_map, temperature = next(fits)
+            fitted = {} if temperature is None else {"temperature": temperature}
             for test_name in fold.test:
                 graph = maps[test_name]
                 classes = sorted(
                     set(LABEL_SPACES[fold.label_space])
                     | set(np.unique(graph.labels).tolist()) - {UNLABELED}
                 )
-                for suffix, (pred, conf) in found_per_map[test_name].items():
+                for suffix, (pred, proba) in found_per_map[test_name].items():
                     label = f"{name}{suffix}"
                     scores = score_map(
                         graph.labels, pred, train_labels=y, classes=classes
@@ -407,12 +417,20 @@ def run_protocols(
                             "train": list(fold.train),
                             **scores,
                             "fit_time": fit_time,
+                            **fitted,
                         }
                     )
                     key = f"{protocol.name}|{k}|{label}|{test_name}"
                     out["predictions"][key] = pred.tolist()
-                    if conf is not None:
-                        out.setdefault("confidences", {})[key] = conf.tolist()
+                    if proba is not None:
+                        proba_classes, proba = proba
+                        out.setdefault("confidences", {})[key] = proba.max(
+                            axis=1
+                        ).tolist()
+                        out.setdefault("probabilities", {})[key] = {
+                            "classes": np.asarray(proba_classes).tolist(),
+                            "proba": np.round(proba, 6).tolist(),
+                        }
             if progress:
                 accs = [
                     r["accuracy"]
@@ -431,7 +449,7 @@ def run_protocols(
     return out
 
 
-def protocol_estimators(names=None, *, random_state=0, params=None):
+def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv=None):
     """The estimators the protocols compare, by name.
 
     Parameters
@@ -446,6 +464,12 @@ def protocol_estimators(names=None, *, random_state=0, params=None):
     params : dict, default=None
         ``set_params`` arguments applied to every estimator that has them
         (e.g. ``{"fuse__estimator__class_weight": "balanced"}``).
+    calibrate_cv : int, default=None
+        Wrap every estimator in
+        :class:`~sklearn_gvgplace.calibration.MapCalibratedClassifierCV`
+        with this many folds of training maps (its probabilities are then
+        calibrated on maps held out of each fold's training); None: no
+        calibration.
 
     Returns
     -------
@@ -477,5 +501,9 @@ def protocol_estimators(names=None, *, random_state=0, params=None):
         est = factories[n](random_state=random_state)
         valid = est.get_params()
         est.set_params(**{k: v for k, v in (params or {}).items() if k in valid})
+        if calibrate_cv is not None:
+            from ..calibration import MapCalibratedClassifierCV
+
+            est = MapCalibratedClassifierCV(est, cv=calibrate_cv)
         out[n] = est
     return out

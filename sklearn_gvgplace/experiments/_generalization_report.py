@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..metrics import reliability_bins
 from ..utils import labeled_mask
 
 __all__ = [
@@ -58,18 +59,9 @@ def calibration_summary(results, estimator, maps, *, n_bins=10):
         correct.append(p[keep] == y[keep])
     if not conf:
         raise ValueError(f"calibration_summary: no confidences of {estimator!r}.")
-    conf, correct = np.concatenate(conf), np.concatenate(correct)
-    edges = np.linspace(0, 1, n_bins + 1)
-    which = np.clip(np.digitize(conf, edges[1:-1]), 0, n_bins - 1)
-    bins, ece = [], 0.0
-    for b in range(n_bins):
-        m = which == b
-        if not m.any():
-            continue
-        acc, mean_conf = float(correct[m].mean()), float(conf[m].mean())
-        ece += m.mean() * abs(acc - mean_conf)
-        bins.append({"confidence": mean_conf, "accuracy": acc, "count": int(m.sum())})
-    return {"ece": float(ece), "bins": bins, "n": int(conf.size)}
+    return reliability_bins(
+        np.concatenate(correct), np.concatenate(conf), n_bins=n_bins
+    )
 
 
 def _pct(value):

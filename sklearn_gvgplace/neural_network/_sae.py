@@ -116,7 +116,12 @@ class GraphRegularizedSAEClassifier(
        to [0, 1] for the sigmoid units: ``r / max_range`` and
        ``(d + max_range) / (2 max_range)``. Input dimension ``2 m``. (For a
        180-degree scan the wrap-around entry ``r_0 - r_{m-1}`` joins the two
-       ends of the field of view: one of the m differences.)
+       ends of the field of view: one of the m differences.) With
+       ``hand_features=True`` the 36 hand-engineered features of
+       :class:`~sklearn_gvgplace.baselines.LaserScanFeatures` (area,
+       perimeter, gaps, moments, ...; the SVM baselines' input) follow,
+       each mapped to [0, 1] by its quantiles over the training rows
+       (labelled and unlabelled), which tames their heavy tails.
     2. **Stacked tied-weight sigmoid autoencoders** (eq. 3) of sizes
        ``hidden_layer_sizes``, pretrained greedily, layer by layer, on all
        rows by minimising ``J_pre = 1/n sum_i ||h_i - h_hat_i||^2`` (eq. 4,
@@ -156,6 +161,11 @@ class GraphRegularizedSAEClassifier(
         inputs whose order carries the information (with only a few
         features, sorting can merge distinct inputs: (a, b) and (b, a) give
         the same fixed-layer output).
+    hand_features : bool, default=False
+        Append the hand-engineered scan features (see the fixed layer) to
+        the network's input: learned and hand-engineered features together.
+        False is the paper's network. The features assume one degree per
+        beam (180 beams: a half scan, 360: a full one).
     pretrain_epochs : int, default=10
         Epochs of pretraining per autoencoder (0 skips pretraining).
     finetune_epochs : int, default=20
@@ -224,6 +234,10 @@ class GraphRegularizedSAEClassifier(
         ``"finetune_loss"`` (total, including the L2 penalty),
         ``"finetune_label_loss"`` and ``"finetune_graph_loss"``. With L-BFGS
         an epoch's value is the loss at the start of its L-BFGS step.
+    hand_features_ : sklearn.pipeline.Pipeline or None
+        With ``hand_features=True``, the fitted
+        ``LaserScanFeatures -> QuantileTransformer`` that makes the extra
+        inputs; None otherwise.
     net_ : skorch.NeuralNet
         The private skorch net that fine-tuned the network; ``net_.module_``
         is the torch module (float64 after fit). An implementation detail,
@@ -283,6 +297,7 @@ class GraphRegularizedSAEClassifier(
         "lambda_graph": [Interval(Real, 0, None, closed="left")],
         "max_range": [Interval(Real, 0, None, closed="neither")],
         "sort_beams": ["boolean"],
+        "hand_features": ["boolean"],
         "pretrain_epochs": [Interval(Integral, 0, None, closed="left")],
         "finetune_epochs": [Interval(Integral, 1, None, closed="left")],
         "optimizer": [StrOptions({"lbfgs", "adam"})],
@@ -304,6 +319,7 @@ class GraphRegularizedSAEClassifier(
         lambda_graph=1.0,
         max_range=DEFAULT_MAX_RANGE,
         sort_beams=True,
+        hand_features=False,
         pretrain_epochs=10,
         finetune_epochs=20,
         optimizer="lbfgs",
@@ -321,6 +337,7 @@ class GraphRegularizedSAEClassifier(
         self.lambda_graph = lambda_graph
         self.max_range = max_range
         self.sort_beams = sort_beams
+        self.hand_features = hand_features
         self.pretrain_epochs = pretrain_epochs
         self.finetune_epochs = finetune_epochs
         self.optimizer = optimizer
@@ -422,6 +439,35 @@ class GraphRegularizedSAEClassifier(
             return compute_class_weight("balanced", classes=index, y=targets).tolist()
         return [float(self.class_weight.get(c, 1.0)) for c in self.classes_.tolist()]
 
+    def _fit_hand_features(self, R, rng):
+        """LaserScanFeatures then per-feature quantiles, fitted on all rows."""
+        from sklearn.pipeline import Pipeline
+        from sklearn.preprocessing import QuantileTransformer
+
+        from ..baselines import LaserScanFeatures
+
+        return Pipeline(
+            [
+                ("features", LaserScanFeatures(max_range=self.max_range)),
+                (
+                    "quantiles",
+                    QuantileTransformer(
+                        n_quantiles=min(1000, R.shape[0]),
+                        random_state=int(rng.randint(np.iinfo(np.int32).max)),
+                    ),
+                ),
+            ]
+        ).fit(R)
+
+    def _input_layer(self, R):
+        """The network's input of clipped ranges: fixed layer [+ hand features]."""
+        F = _fixed_layer(R, self.max_range, self.sort_beams)
+        # Model files older than hand_features have no hand_features_.
+        hand = getattr(self, "hand_features_", None)
+        if hand is not None:
+            F = np.hstack([F, hand.transform(R)])
+        return F
+
     def _dataset(self, F, targets, dtype):
         X = torch.as_tensor(F, dtype=dtype, device=self.device)
         return RowDataset(X, targets)
@@ -479,7 +525,10 @@ class GraphRegularizedSAEClassifier(
         generator = torch.Generator().manual_seed(
             int(rng.randint(np.iinfo(np.int32).max))
         )
-        F = _fixed_layer(R, self.max_range, self.sort_beams)
+        self.hand_features_ = (
+            self._fit_hand_features(R, rng) if self.hand_features else None
+        )
+        F = self._input_layer(R)
         del R
 
         with _torch_threads(self.torch_num_threads):
@@ -577,7 +626,7 @@ class GraphRegularizedSAEClassifier(
             for start in range(0, R.shape[0], _PREDICT_CHUNK):
                 rows = slice(start, start + _PREDICT_CHUNK)
                 chunk = np.minimum(R[rows], self.max_range)
-                F = _fixed_layer(chunk, self.max_range, self.sort_beams)
+                F = self._input_layer(chunk)
                 proba[rows], h[rows] = self._forward(F)
         return proba, h
 

@@ -143,7 +143,7 @@ load and a ``TypeError`` at save):
   ones included, without changes here, as long as their state is made of
   the values above;
 - scikit-learn: ``Pipeline``, ``StandardScaler``, ``MinMaxScaler``,
-  ``MaxAbsScaler``, ``RobustScaler``, ``PCA``, ``SVC``,
+  ``MaxAbsScaler``, ``RobustScaler``, ``QuantileTransformer``, ``PCA``, ``SVC``,
   ``LogisticRegression``, ``CalibratedClassifierCV`` and its internal
   ``_CalibratedClassifier``, ``_SigmoidCalibration``,
   ``_TemperatureScaling``, ``IsotonicRegression``, ``AdaBoostClassifier``,

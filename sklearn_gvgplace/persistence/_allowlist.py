@@ -37,6 +37,10 @@ _EXTERNAL_OBJECTS = {
     "sklearn.preprocessing.MinMaxScaler": ("sklearn.preprocessing", "MinMaxScaler"),
     "sklearn.preprocessing.MaxAbsScaler": ("sklearn.preprocessing", "MaxAbsScaler"),
     "sklearn.preprocessing.RobustScaler": ("sklearn.preprocessing", "RobustScaler"),
+    "sklearn.preprocessing.QuantileTransformer": (
+        "sklearn.preprocessing",
+        "QuantileTransformer",
+    ),
     "sklearn.decomposition.PCA": ("sklearn.decomposition", "PCA"),
     "sklearn.svm.SVC": ("sklearn.svm", "SVC"),
     "sklearn.linear_model.LogisticRegression": (

@@ -294,3 +294,33 @@ def test_run_protocols_scores_each_layer_of_a_fuser():
     conf = np.asarray(results["confidences"]["ab|0|lr|B"])
     assert conf.shape == (b.n_nodes,) and conf.min() >= 1 / 3 - 1e-9
     assert "ab|0|lr L2|B" not in results["confidences"]
+
+
+def test_run_protocols_keeps_probabilities_and_the_temperature_of_calibration():
+    from sklearn_gvgplace.calibration import MapCalibratedClassifierCV
+    from sklearn_gvgplace.experiments import Fold, Protocol
+
+    a = make_office_building("corridor", scale=0.3, random_state=0, name="A")
+    b = make_office_building("loop", scale=0.3, random_state=1, name="B")
+    syn = make_office_building("T", scale=0.3, random_state=2, name="S")
+    # Labelled training maps A and S: two folds of held-out maps.
+    est = MapCalibratedClassifierCV(_cheap_estimator(), cv=2)
+    results = run_protocols(
+        {"cal": est},
+        [Protocol("ab", "A to B", [Fold(["A"], ["B"], "paper")])],
+        {"A": a, "B": b},
+        synthetic=[syn],
+    )
+    (row,) = results["protocols"][0]["rows"]
+    assert row["temperature"] > 0
+    stored = results["probabilities"]["ab|0|cal|B"]
+    proba = np.asarray(stored["proba"])
+    assert proba.shape == (b.n_nodes, len(stored["classes"]))
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0, atol=1e-5)
+    np.testing.assert_allclose(
+        results["confidences"]["ab|0|cal|B"], proba.max(axis=1), atol=1e-6
+    )
+    pred = np.asarray(results["predictions"]["ab|0|cal|B"])
+    np.testing.assert_array_equal(
+        pred, np.asarray(stored["classes"])[proba.argmax(axis=1)]
+    )

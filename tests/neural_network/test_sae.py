@@ -494,3 +494,32 @@ def test_prediction_in_chunks_equals_one_pass(fitted, monkeypatch):
     monkeypatch.setattr(_sae, "_PREDICT_CHUNK", 7)  # 40 rows: 6 chunks
     np.testing.assert_allclose(clf.predict_proba(X), whole[0], rtol=1e-12)
     np.testing.assert_allclose(clf.transform(X), whole[1], rtol=1e-12)
+
+
+# ------------------------------------------------------------- hand features
+def test_hand_features_join_the_input_and_survive_a_model_file(tmp_path):
+    from sklearn_gvgplace.baselines import LaserScanFeatures
+    from sklearn_gvgplace.persistence import load_model, save_model
+
+    X, y = make_scans(n=60, m=360)
+    y = y.copy()
+    y[::4] = -1
+    clf = GraphRegularizedSAEClassifier(**FAST, hand_features=True)
+    clf.fit(X, y, graph=chain(len(y)))
+    n_hand = LaserScanFeatures().fit(X).get_feature_names_out().size
+    assert clf.net_.module_.encoders[0].in_features == 2 * 360 + n_hand
+    # Quantiles fitted on every row, unlabelled ones included: in [0, 1].
+    hand = clf.hand_features_.transform(np.minimum(X, clf.max_range))
+    assert hand.min() >= 0 and hand.max() <= 1
+    assert clf.score(X[y != -1], y[y != -1]) > 0.9
+    # Without a return (inf) reads as max_range in the hand features too.
+    X_inf = X.copy()
+    X_inf[:, :10] = np.inf
+    X_max = X.copy()
+    X_max[:, :10] = clf.max_range
+    np.testing.assert_array_equal(clf.predict_proba(X_inf), clf.predict_proba(X_max))
+    path = save_model(clf, tmp_path / "hand.gvgmodel")
+    np.testing.assert_array_equal(
+        load_model(path).predict_proba(X), clf.predict_proba(X)
+    )
+    assert GraphRegularizedSAEClassifier(**FAST).fit(X, y).hand_features_ is None
