@@ -386,12 +386,16 @@ def run_protocols(
                     f"run_protocols: protocol {protocol.name!r} fold {k} has no "
                     "labelled map; pass synthetic buildings."
                 )
+    # One pool for every protocol's fits, so that a protocol of one fold
+    # does not leave the other workers idle; results come back in order.
+    jobs = (
+        job
+        for protocol in protocols
+        for job in _protocol_jobs(protocol, estimators, maps, synthetic, transductive)
+    )
+    fits = parallel_starmap(_fit_predict, jobs, n_jobs=n_jobs, return_as="generator")
     for protocol in protocols:
         rows = []
-        jobs = _protocol_jobs(protocol, estimators, maps, synthetic, transductive)
-        fits = parallel_starmap(
-            _fit_predict, jobs, n_jobs=n_jobs, return_as="generator"
-        )
         for (k, fold), name in (
             (kf, name) for kf in enumerate(protocol.folds) for name in estimators
         ):
