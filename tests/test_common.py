@@ -26,6 +26,7 @@ from sklearn_gvgplace import (
 )
 from sklearn_gvgplace.baselines import LabeledOnlyClassifier
 from sklearn_gvgplace.calibration import MapCalibratedClassifierCV
+from sklearn_gvgplace.fusion import SemiSupervisedVotingClassifier
 
 # Small and single-threaded: fast, and torch's OpenMP threads only slow tiny
 # problems down on a shared 2-core machine. sort_beams=False: scikit-learn's
@@ -49,6 +50,12 @@ ESTIMATORS = [
     GraphCRFClassifier(LogisticRegression(), pairwise_weight=1.5, cv=None),
     LabeledOnlyClassifier(LogisticRegression()),
     MapCalibratedClassifierCV(LabeledOnlyClassifier(LogisticRegression())),
+    SemiSupervisedVotingClassifier(
+        [
+            ("lr", LabeledOnlyClassifier(LogisticRegression())),
+            ("sae", GraphRegularizedSAEClassifier(**SAE_FOR_CHECKS)),
+        ]
+    ),
     LaserScanFeatures(),
     LaserScanFeatures(fov=2 * np.pi, gap_thresholds=(0.1,)),
 ]
@@ -83,6 +90,7 @@ EXPECTED_FAILED_CHECKS = {
     },
     LabeledOnlyClassifier: {"check_classifiers_classes": SEMI_SUPERVISED},
     MapCalibratedClassifierCV: {"check_classifiers_classes": SEMI_SUPERVISED},
+    SemiSupervisedVotingClassifier: {"check_classifiers_classes": SEMI_SUPERVISED},
     LaserScanFeatures: {"check_estimators_nan_inf": NO_RETURN},
 }
 
@@ -98,11 +106,11 @@ def test_sklearn_compatible(estimator, check):
 
 def test_every_public_estimator_is_checked():
     import sklearn_gvgplace
-    from sklearn_gvgplace import baselines, calibration
+    from sklearn_gvgplace import baselines, calibration, fusion
 
     public = {
         obj
-        for module in (sklearn_gvgplace, baselines, calibration)
+        for module in (sklearn_gvgplace, baselines, calibration, fusion)
         for obj in (getattr(module, name) for name in module.__all__)
         if isinstance(obj, type) and hasattr(obj, "get_params")
     }

@@ -1,6 +1,11 @@
-"""Decision on confidence trees (Liao et al. 2016, Section III-B)."""
+"""Decision on confidence trees (Liao et al. 2016, Section III-B), and voting."""
 
 from ._confidence_tree import fuse_confidence_trees
 from ._fuser import ConfidenceTreeFuser
+from ._voting import SemiSupervisedVotingClassifier
 
-__all__ = ["ConfidenceTreeFuser", "fuse_confidence_trees"]
+__all__ = [
+    "ConfidenceTreeFuser",
+    "SemiSupervisedVotingClassifier",
+    "fuse_confidence_trees",
+]
