@@ -2,7 +2,7 @@
 
 from sklearn.pipeline import Pipeline
 
-from .fusion import ConfidenceTreeFuser
+from .fusion import ConfidenceTreeFuser, SemiSupervisedVotingClassifier
 from .multilayer import MultiLayerGVGTransformer
 from .utils._sensor import DEFAULT_MAX_RANGE
 
@@ -16,6 +16,7 @@ def make_gvg_pipeline(
     alpha=2 / 3,
     beta=1 / 3,
     max_range=DEFAULT_MAX_RANGE,
+    ensemble=False,
     random_state=None,
     n_jobs=None,
     **classifier_params,
@@ -47,6 +48,14 @@ def make_gvg_pipeline(
         Adjacency weights of eq. 7.
     max_range : float, default=30.0
         Maximum sensor range in metres, for the transformer and the classifier.
+    ensemble : bool, default=False
+        Classify each layer by the mean probabilities of two networks, one
+        on the sorted ranges (the paper's) and one that also sees the
+        hand-engineered scan features (``hand_features=True``), through a
+        :class:`~sklearn_gvgplace.fusion.SemiSupervisedVotingClassifier`
+        named ``ranges`` and ``hand``: parameters become
+        ``fuse__estimator__ranges__lambda_graph`` and so on, and
+        ``classifier_params`` apply to both networks.
     random_state : int, RandomState instance or None, default=None
         Seed of the classifiers.
     n_jobs : int, default=None
@@ -68,6 +77,25 @@ def make_gvg_pipeline(
     """
     from .neural_network import GraphRegularizedSAEClassifier  # imports torch
 
+    def network(**extra):
+        return GraphRegularizedSAEClassifier(
+            lambda_graph=lambda_graph,
+            max_range=max_range,
+            random_state=random_state,
+            **{**classifier_params, **extra},
+        )
+
+    if ensemble:
+        if "hand_features" in classifier_params:
+            raise ValueError(
+                "make_gvg_pipeline: ensemble=True sets hand_features for each "
+                "network (ranges: False, hand: True); do not pass it."
+            )
+        classifier = SemiSupervisedVotingClassifier(
+            [("ranges", network()), ("hand", network(hand_features=True))]
+        )
+    else:
+        classifier = network()
     return Pipeline(
         [
             (
@@ -80,17 +108,7 @@ def make_gvg_pipeline(
                     n_jobs=n_jobs,
                 ),
             ),
-            (
-                "fuse",
-                ConfidenceTreeFuser(
-                    GraphRegularizedSAEClassifier(
-                        lambda_graph=lambda_graph,
-                        max_range=max_range,
-                        random_state=random_state,
-                        **classifier_params,
-                    )
-                ),
-            ),
+            ("fuse", ConfidenceTreeFuser(classifier)),
         ]
     )
 

@@ -115,3 +115,19 @@ def test_labelled_accuracy_ignores_unlabelled_rows():
     y_pred = np.array([1, 2, 3, 3, 1])
     assert labeled_accuracy_score(y_true, y_pred) == pytest.approx(2 / 3)
     assert np.isnan(labeled_accuracy_score([-1, -1], [1, 2]))
+
+
+def test_the_ensemble_pipeline_fits_two_networks_per_layer_with_the_graph(table):
+    pipe = make_gvg_pipeline(n_layers=2, ensemble=True, random_state=0, **FAST)
+    params = pipe.get_params()
+    assert params["fuse__estimator__ranges__hand_features"] is False
+    assert params["fuse__estimator__hand__hand_features"] is True
+    assert params["fuse__estimator__hand__hidden_layer_sizes"] == (24, 8)
+    pipe.fit(table, table.labels)
+    for vote in pipe[-1].estimators_:
+        for sae in vote.estimators_:
+            assert sae.history_["finetune_graph_loss"][-1] > 0
+    proba = pipe.predict_proba(table)
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0)
+    with pytest.raises(ValueError, match="do not pass it"):
+        make_gvg_pipeline(ensemble=True, hand_features=True)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 from sklearn.base import clone
@@ -461,6 +462,7 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
     names : sequence of str, default=None
         Among ``"default"`` (:func:`~sklearn_gvgplace.make_gvg_pipeline`),
         ``"paper"`` (:func:`~sklearn_gvgplace.make_paper_pipeline`),
+        ``"ensemble"`` (``make_gvg_pipeline(ensemble=True)``),
         ``"SPCoGVG"``, ``"SVM"``, ``"AdaBoost"``. None: ``"default"``,
         ``"SPCoGVG"`` and ``"SVM"`` (``"paper"`` has the default's settings
         today: name it to compare once they differ).
@@ -489,6 +491,7 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
     factories = {
         "default": make_gvg_pipeline,
         "paper": make_paper_pipeline,
+        "ensemble": partial(make_gvg_pipeline, ensemble=True),
         "SPCoGVG": make_spcogvg_pipeline,
         "SVM": make_svm_pipeline,
         "AdaBoost": make_adaboost_pipeline,
