@@ -53,8 +53,10 @@ REFIT = False
 
 
 def grid_search(X):
+    # One network per layer, as when the figures of docs/cluster.rst were made.
     pipe = make_gvg_pipeline(
         n_layers=2,
+        ensemble=False,
         hidden_layer_sizes=(32, 8),
         pretrain_epochs=2,
         finetune_epochs=10,

@@ -58,7 +58,9 @@ def run_one(n_buildings, recipe, data_dir, cache_dir, seed):
     )
     make_time = time.perf_counter() - start
     params = {"gvg__n_jobs": 2, **RECIPES[recipe]}
-    estimators = protocol_estimators(["default"], random_state=seed, params=params)
+    # The paper's network (one per layer): the configuration of the
+    # figures in docs/results.md, with Adam on neighbourhood batches.
+    estimators = protocol_estimators(["paper"], random_state=seed, params=params)
     start = time.perf_counter()
     results = run_protocols(
         estimators,
@@ -67,7 +69,7 @@ def run_one(n_buildings, recipe, data_dir, cache_dir, seed):
         synthetic=synthetic,
     )
     fit_time = time.perf_counter() - start
-    summary = summarize_protocols(results)["synthetic-real"]["default"]
+    summary = summarize_protocols(results)["synthetic-real"]["paper"]
     return {
         "n_buildings": n_buildings,
         "n_nodes": int(sum(g.n_nodes for g in synthetic)),

@@ -130,10 +130,14 @@ SECTIONS = [
     ),
     (
         "sklearn_gvgplace.fusion",
-        "``sklearn_gvgplace.fusion``: confidence trees",
-        "The decision of the paper's Section III-B. See "
-        ":doc:`user_guide/confidence_trees`.",
-        [("Fusion", ["ConfidenceTreeFuser", "fuse_confidence_trees"])],
+        "``sklearn_gvgplace.fusion``: confidence trees and voting",
+        "The decision of the paper's Section III-B, and the vote of several "
+        "networks per layer. See :doc:`user_guide/confidence_trees` and "
+        ":doc:`user_guide/autoencoders`.",
+        [
+            ("Fusion", ["ConfidenceTreeFuser", "fuse_confidence_trees"]),
+            ("Voting", ["SemiSupervisedVotingClassifier"]),
+        ],
     ),
     (
         "sklearn_gvgplace.neural_network",

@@ -51,7 +51,7 @@ for m, name in enumerate(X.map_names):
 # The pipeline
 # ------------
 # Spelled out, with a network trained for very few epochs;
-# ``make_gvg_pipeline(n_layers=3, lambda_graph=1.0, pretrain_epochs=2,
+# ``make_gvg_pipeline(n_layers=3, ensemble=False, lambda_graph=1.0, pretrain_epochs=2,
 # finetune_epochs=3, random_state=0, torch_num_threads=1)`` builds the same
 # pipeline in one call.
 pipe = Pipeline(

@@ -16,27 +16,38 @@ def make_gvg_pipeline(
     alpha=2 / 3,
     beta=1 / 3,
     max_range=DEFAULT_MAX_RANGE,
-    ensemble=False,
+    ensemble=True,
     random_state=None,
     n_jobs=None,
     **classifier_params,
 ):
     """The method of Liao et al. 2016 as a two-step Pipeline: the default.
 
-    ``Pipeline([("gvg", MultiLayerGVGTransformer(...)),
-    ("fuse", ConfidenceTreeFuser(GraphRegularizedSAEClassifier(...)))])``, so
-    grid searches address ``gvg__n_layers`` or ``fuse__estimator__lambda_graph``.
+    ``Pipeline([("gvg", MultiLayerGVGTransformer(...)), ("fuse",
+    ConfidenceTreeFuser(SemiSupervisedVotingClassifier([("ranges",
+    GraphRegularizedSAEClassifier(...)), ("hand",
+    GraphRegularizedSAEClassifier(hand_features=True, ...))])))])``: the
+    paper's multi-layer inputs, graph-regularised networks and confidence
+    trees, with each layer classified by the mean probabilities of two
+    networks: the paper's, on the sorted ranges, and one that also sees the
+    36 hand-engineered scan features. Grid searches address ``gvg__n_layers``,
+    ``fuse__estimator__ranges__lambda_graph`` and
+    ``fuse__estimator__hand__lambda_graph``; ``ensemble=False`` gives one
+    network per layer (``fuse__estimator__lambda_graph``).
 
-    Its defaults are those that did best on the cross-building protocols of
-    :mod:`sklearn_gvgplace.experiments` (``docs/results.md``): they are the
-    paper's own settings, which :func:`make_paper_pipeline` keeps under a name
-    of its own should the defaults move. What lifts the labels on unseen
-    buildings is the training data: add synthetic buildings of realistic
-    variety to the labelled maps
+    The defaults are what did best on the cross-building protocols of
+    :mod:`sklearn_gvgplace.experiments` (``docs/results.md``): the two
+    networks fail on different buildings (the paper's on large rooms and
+    labs, the other on corridors), and their mean is ahead of either on the
+    mean over the protocols and on the worst maps. :func:`make_paper_pipeline`
+    keeps the paper's exact configuration (one network). What lifts the
+    labels on unseen buildings most is the training data: add synthetic
+    buildings of realistic variety to the labelled maps
     (:func:`~sklearn_gvgplace.experiments.make_synthetic_training_set`, as
     the pretrained model of :func:`~sklearn_gvgplace.pretrained.load_pretrained`
     does). A class-balanced loss (``class_weight="balanced"``) was measured
-    worse on COLD and is not the default.
+    worse on COLD and is not the default. Training costs twice the time of
+    one network.
 
     Parameters
     ----------
@@ -48,14 +59,15 @@ def make_gvg_pipeline(
         Adjacency weights of eq. 7.
     max_range : float, default=30.0
         Maximum sensor range in metres, for the transformer and the classifier.
-    ensemble : bool, default=False
+    ensemble : bool, default=True
         Classify each layer by the mean probabilities of two networks, one
         on the sorted ranges (the paper's) and one that also sees the
         hand-engineered scan features (``hand_features=True``), through a
         :class:`~sklearn_gvgplace.fusion.SemiSupervisedVotingClassifier`
-        named ``ranges`` and ``hand``: parameters become
-        ``fuse__estimator__ranges__lambda_graph`` and so on, and
-        ``classifier_params`` apply to both networks.
+        whose members are named ``ranges`` and ``hand``;
+        ``lambda_graph``, ``max_range``, ``random_state`` and
+        ``classifier_params`` apply to both. False: one network, the
+        paper's, as in version 0.1.0.
     random_state : int, RandomState instance or None, default=None
         Seed of the classifiers.
     n_jobs : int, default=None
@@ -72,8 +84,11 @@ def make_gvg_pipeline(
     --------
     >>> from sklearn_gvgplace import make_gvg_pipeline
     >>> pipe = make_gvg_pipeline(n_layers=2, lambda_graph=0.5)
-    >>> pipe.get_params()["fuse__estimator__lambda_graph"]
+    >>> pipe.get_params()["fuse__estimator__hand__lambda_graph"]
     0.5
+    >>> single = make_gvg_pipeline(ensemble=False)
+    >>> single.get_params()["fuse__estimator__hand_features"]
+    False
     """
     from .neural_network import GraphRegularizedSAEClassifier  # imports torch
 

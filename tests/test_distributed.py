@@ -104,8 +104,10 @@ def _assert_same(serial, graphs, layered, cv, predictions):
         )
     np.testing.assert_array_equal(cv["test_score"], expected_cv["test_score"])
     for a, b in zip(cv["estimator"], expected_cv["estimator"]):
-        sae, expected_sae = (e.named_steps["fuse"].estimators_[0] for e in (a, b))
-        np.testing.assert_array_equal(sae.transduction_, expected_sae.transduction_)
+        # The first layer's vote: each of its networks, serial against parallel.
+        vote, expected_vote = (e.named_steps["fuse"].estimators_[0] for e in (a, b))
+        for sae, expected_sae in zip(vote.estimators_, expected_vote.estimators_):
+            np.testing.assert_array_equal(sae.transduction_, expected_sae.transduction_)
 
 
 def _run_on_backend(backend, X):

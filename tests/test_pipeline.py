@@ -43,7 +43,7 @@ def test_cross_validate_by_map(table):
 
 @pytest.mark.slow
 def test_grid_search_over_lambda_and_layers(table):
-    pipe = make_gvg_pipeline(random_state=0, **FAST)
+    pipe = make_gvg_pipeline(ensemble=False, random_state=0, **FAST)
     search = GridSearchCV(
         pipe,
         {"fuse__estimator__lambda_graph": [0.0, 1.0], "gvg__n_layers": [1, 2]},
@@ -80,7 +80,7 @@ def test_transductive_cross_validate_paper_protocol(table):
     assert 0 <= res["test_score"][0] <= 1
     # The estimator saw every row, the test rows unlabelled.
     fitted = res["estimator"][0]
-    sae = fitted.named_steps["fuse"].estimators_[0]
+    sae = fitted.named_steps["fuse"].estimators_[0].named_estimators_.ranges
     assert sae.transduction_.shape == (len(table),)
     assert set(res["indices"]["test"][0]) == set(np.flatnonzero(table.map_ids != 0))
 
@@ -118,7 +118,7 @@ def test_labelled_accuracy_ignores_unlabelled_rows():
 
 
 def test_the_ensemble_pipeline_fits_two_networks_per_layer_with_the_graph(table):
-    pipe = make_gvg_pipeline(n_layers=2, ensemble=True, random_state=0, **FAST)
+    pipe = make_gvg_pipeline(n_layers=2, random_state=0, **FAST)
     params = pipe.get_params()
     assert params["fuse__estimator__ranges__hand_features"] is False
     assert params["fuse__estimator__hand__hand_features"] is True

@@ -462,14 +462,15 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
     names : sequence of str, default=None
         Among ``"default"`` (:func:`~sklearn_gvgplace.make_gvg_pipeline`),
         ``"paper"`` (:func:`~sklearn_gvgplace.make_paper_pipeline`),
-        ``"ensemble"`` (``make_gvg_pipeline(ensemble=True)``),
+        ``"ensemble"`` (``make_gvg_pipeline(ensemble=True)``, the default's
+        configuration under a fixed name),
         ``"SPCoGVG"``, ``"SVM"``, ``"AdaBoost"``. None: ``"default"``,
-        ``"SPCoGVG"`` and ``"SVM"`` (``"paper"`` has the default's settings
-        today: name it to compare once they differ).
+        ``"SPCoGVG"`` and ``"SVM"``.
     random_state : int, default=0
     params : dict, default=None
         ``set_params`` arguments applied to every estimator that has them
-        (e.g. ``{"fuse__estimator__class_weight": "balanced"}``).
+        (e.g. ``{"fuse__estimator__hand__class_weight": "balanced"}``); one
+        that no estimator has is an error.
     calibrate_cv : int, default=None
         Wrap every estimator in
         :class:`~sklearn_gvgplace.calibration.MapCalibratedClassifierCV`
@@ -504,13 +505,23 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
             f"{list(factories)}."
         )
     out = {}
+    used = set()
     for n in names:
         est = factories[n](random_state=random_state)
         valid = est.get_params()
-        est.set_params(**{k: v for k, v in (params or {}).items() if k in valid})
+        mine = {k: v for k, v in (params or {}).items() if k in valid}
+        used |= set(mine)
+        est.set_params(**mine)
         if calibrate_cv is not None:
             from ..calibration import MapCalibratedClassifierCV
 
             est = MapCalibratedClassifierCV(est, cv=calibrate_cv)
         out[n] = est
+    unknown = sorted(set(params or {}) - used)
+    if unknown:
+        # A misspelt or renamed parameter would otherwise be dropped silently.
+        raise ValueError(
+            f"protocol_estimators: no estimator among {names} has the "
+            f"parameter(s) {unknown}."
+        )
     return out

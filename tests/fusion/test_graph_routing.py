@@ -42,8 +42,10 @@ def _graph_losses(fuser):
     """Last graph-loss value of every layer's SAE, wherever it sits."""
     losses = []
     for est in fuser.estimators_:
-        sae = est[-1] if hasattr(est, "steps") else est
-        losses.append(sae.history_["finetune_graph_loss"][-1])
+        # A vote (the default pipeline's) holds one network per member.
+        for member in getattr(est, "estimators_", [est]):
+            sae = member[-1] if hasattr(member, "steps") else member
+            losses.append(sae.history_["finetune_graph_loss"][-1])
     return np.array(losses)
 
 

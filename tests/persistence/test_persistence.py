@@ -166,10 +166,13 @@ def test_gvg_pipeline_roundtrip(tmp_path, buildings, gvg_pipeline):
     _assert_same_predictions(gvg_pipeline, loaded, X)
     fuse = loaded.named_steps["fuse"]
     assert len(fuse.estimators_) == 3
+    # Each layer's vote holds its two fitted networks (ranges, hand).
+    members = [m for vote in fuse.estimators_ for m in vote.estimators_]
+    assert len(members) == 6
     assert all(
-        type(e) is GraphRegularizedSAEClassifier and hasattr(e, "net_")
-        for e in fuse.estimators_
+        type(m) is GraphRegularizedSAEClassifier and hasattr(m, "net_") for m in members
     )
+    assert [m.hand_features for m in members] == [False, True] * 3
 
 
 @pytest.mark.parametrize(
@@ -340,16 +343,17 @@ def test_save_refuses_callables(tmp_path):
 
 
 def test_save_names_the_offending_attribute(tmp_path, gvg_pipeline):
-    est = gvg_pipeline.named_steps["fuse"].estimators_[2]
+    est = gvg_pipeline.named_steps["fuse"].estimators_[2].estimators_[1]
+    where = r"'fuse\.estimators_\[2\]\.estimators_\[1\]"
     est.net_.extra_ = object()
     try:
-        with pytest.raises(TypeError, match=r"'fuse\.estimators_\[2\]\.net_\.extra_'"):
+        with pytest.raises(TypeError, match=where + r"\.net_\.extra_'"):
             save_model(gvg_pipeline, tmp_path / "x.st")
     finally:
         del est.net_.extra_
     est.note_ = object()
     try:
-        with pytest.raises(TypeError, match=r"'fuse\.estimators_\[2\]\.note_'"):
+        with pytest.raises(TypeError, match=where + r"\.note_'"):
             save_model(gvg_pipeline, tmp_path / "x.st")
     finally:
         del est.note_

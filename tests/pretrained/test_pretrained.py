@@ -39,7 +39,8 @@ def test_pretrained_report_describes_the_training_data():
     assert "synthetic" in kinds
     assert report["n_nodes"] == sum(m["nodes"] for m in report["training_maps"])
     assert report["classes"] == {str(k): v for k, v in PAPER_CLASS_NAMES.items()}
-    assert "fuse__estimator__lambda_graph" in report["parameters"]
+    assert "fuse__estimator__ranges__lambda_graph" in report["parameters"]
+    assert report["parameters"]["fuse__estimator__hand__hand_features"] == "True"
     # The recipe's protocol scores ship with it, each beside its majority rate.
     for per_protocol in report["protocols"].values():
         for scores in per_protocol.values():
@@ -71,8 +72,8 @@ def test_adapt_refits_with_the_map_unlabelled(model):
     assert set(labels.tolist()) <= {1, 2, 3}
     assert adapted is not model
     assert (
-        adapted.get_params()["fuse__estimator__lambda_graph"]
-        == (model.get_params()["fuse__estimator__lambda_graph"])
+        adapted.get_params()["fuse__estimator__hand__lambda_graph"]
+        == (model.get_params()["fuse__estimator__hand__lambda_graph"])
     )
 
 
@@ -97,10 +98,29 @@ def test_a_fresh_process_loads_the_pretrained_model():
     assert out.stdout.strip() == "ConfidenceTreeFuser"
 
 
-def test_a_model_saved_before_a_parameter_existed_takes_its_default():
-    # The shipped file predates GraphRegularizedSAEClassifier(batch_sampling=).
-    from sklearn_gvgplace.pretrained import load_pretrained
+def test_a_model_saved_before_a_parameter_existed_takes_its_default(tmp_path):
+    # A file written before batch_sampling= and hand_features= existed (as
+    # 0.1.0's shipped model was): the same file without them.
+    from sklearn_gvgplace.neural_network import GraphRegularizedSAEClassifier
+    from sklearn_gvgplace.persistence import save_model
+    from sklearn_gvgplace.persistence._container import (
+        read_container,
+        write_container,
+    )
 
-    sae = load_pretrained()[-1].estimator
-    assert sae.batch_sampling == "neighborhood"
-    assert sae.get_params()["batch_sampling"] == "neighborhood"
+    rng = np.random.RandomState(0)
+    X, y = rng.uniform(1, 9, (30, 12)), np.arange(30) % 2
+    sae = GraphRegularizedSAEClassifier(
+        hidden_layer_sizes=(4,), pretrain_epochs=1, finetune_epochs=2, max_range=10.0
+    ).fit(X, y)
+    path = save_model(sae, tmp_path / "new.safetensors")
+    doc, tensors = read_container(path.read_bytes())
+    node = doc["estimator"]
+    del node["params"]["batch_sampling"], node["params"]["hand_features"]
+    node["state"].pop("hand_features_")
+    old = tmp_path / "old.safetensors"
+    write_container(old, doc, tensors)
+    loaded = load_model(old)
+    assert loaded.get_params()["batch_sampling"] == "neighborhood"
+    assert loaded.get_params()["hand_features"] is False
+    np.testing.assert_array_equal(loaded.predict_proba(X), sae.predict_proba(X))
