@@ -238,7 +238,11 @@ def test_grid_only_graph_round_trips():
 # Fingerprints of a few buildings at the current GENERATOR_VERSION (exact
 # integer arrays and positions to 1e-6; the scans are left out, their last
 # bits may depend on the platform's libm).
-FINGERPRINTS = {1: {"corridor": "e755197334f28272", "ring": "2689c6a6ff96a9a8"}}
+FINGERPRINTS = {
+    1: {"corridor": "e755197334f28272", "ring": "2689c6a6ff96a9a8"},
+    # 2: small patches of unknown cells under GVG nodes are cleared.
+    2: {"corridor": "f7b7c2b8e48fcfdd", "ring": "2689c6a6ff96a9a8"},
+}
 
 
 @pytest.mark.parametrize("style", ["corridor", "ring"])

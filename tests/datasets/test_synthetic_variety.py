@@ -8,7 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from sklearn_gvgplace.datasets import (
@@ -234,6 +234,20 @@ def test_any_seed_of_the_realistic_variety_gives_a_valid_building(seed):
     seed=st.integers(0, 2**31 - 2),
     furniture=st.floats(0.0, 3.0),
     amounts=st.fixed_dictionaries({k: st.floats(0.0, 1.0) for k in ARTEFACT_KINDS}),
+)
+# Found by hypothesis: a node on a small patch of unknown cells that the GVG
+# extraction had dropped as a speck (generator version 1).
+@example(
+    style="double_loaded",
+    seed=1094,
+    furniture=0.0,
+    amounts={
+        "thick_walls": 0.0,
+        "broken_walls": 1.0,
+        "glass_walls": 1.0,
+        "speckle": 0.75,
+        "unknown": 1.0,
+    },
 )
 def test_any_building_is_valid_and_has_all_classes(style, seed, furniture, amounts):
     g = make_office_building(

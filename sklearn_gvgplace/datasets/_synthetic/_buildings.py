@@ -25,7 +25,7 @@ from ..._graph import PAPER_CLASS_NAMES, OccupancyGrid
 from ...utils._parallel import parallel_starmap
 from ...utils._sensor import DEFAULT_MAX_RANGE
 from .._cache import BuildingCache, json_key
-from .._grid_geometry import small_obstacles
+from .._grid_geometry import clear_specks_under, small_obstacles
 from .._scans import scanned_place_graph
 from ._artefacts import ARTEFACT_KINDS, apply_artefacts, check_artefacts
 from ._floorplan import (
@@ -72,7 +72,7 @@ _SEED_MAX = np.iinfo(np.int32).max
 #: file on it and serves only files of the current version.
 #: ``tests/datasets/test_cache.py`` holds a fingerprint of a few buildings
 #: that fails when their output changes, as a reminder.
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 
 
 def _keepouts(plan, k, res):
@@ -230,6 +230,29 @@ def _clear_specks_at_nodes(grid, labels, raster, positions, radius=0.3):
     labels = labels.copy()
     labels[rows[near], cols[near]] = raster.labels[rows[near], cols[near]]
     return OccupancyGrid(data, grid.resolution, grid.origin), labels
+
+
+def _clear_obstacles_under_nodes(grid, labels, raster, positions, params):
+    """Free the small obstacles (unknown cells included) that nodes sit on.
+
+    The extraction drops obstacle components smaller than its
+    ``min_speck_area``, unknown cells counted as obstacles; the specks the
+    generator made are cleared near the nodes already, but a small patch of
+    unknown cells (the "unknown" artefact cut by speckle) can be dropped too
+    and a node can land on it: a robot standing there has seen that cell.
+    """
+    cleared = clear_specks_under(
+        grid,
+        positions,
+        unknown=params.get("unknown", "occupied"),
+        max_area=params.get("min_speck_area", 0.01),
+    )
+    if cleared is grid:
+        return grid, labels
+    freed = (cleared.data == 0) & (grid.data != 0)
+    labels = labels.copy()
+    labels[freed] = raster.labels[freed]
+    return cleared, labels
 
 
 @validate_params(
@@ -484,6 +507,9 @@ def make_office_building(
         **params,
     )
     grid, labels = _clear_specks_at_nodes(grid, labels, raster, graph.positions)
+    grid, labels = _clear_obstacles_under_nodes(
+        grid, labels, raster, graph.positions, params
+    )
     rows, cols = grid.world_to_cell(graph.positions)
     room = rooms[rows, cols]
     kinds = np.array([s.kind for s in plan.spaces] + ["none"], dtype=object)
