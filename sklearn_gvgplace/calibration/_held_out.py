@@ -15,11 +15,10 @@ from sklearn.base import (
 from sklearn.model_selection import GroupKFold, StratifiedKFold, check_cv
 from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import HasMethods, StrOptions
-from sklearn.utils.multiclass import check_classification_targets
-from sklearn.utils.validation import _num_samples, check_is_fitted, column_or_1d
+from sklearn.utils.validation import check_is_fitted
 
 from ..model_selection._transductive import _hide_labels
-from ..utils import labeled_mask
+from ..utils._labels import _align_proba_columns, _check_semi_supervised_target
 
 __all__ = ["MapCalibratedClassifierCV", "fit_temperature"]
 
@@ -222,21 +221,9 @@ class MapCalibratedClassifierCV(MetaEstimatorMixin, ClassifierMixin, BaseEstimat
         -------
         self : object
         """
-        if y is None:
-            raise ValueError(
-                f"{type(self).__name__} requires y to be passed, but the target y "
-                "is None."
-            )
-        y = column_or_1d(y, warn=True)
-        if y.shape[0] != _num_samples(X):
-            raise ValueError(
-                f"y has {y.shape[0]} labels but X has {_num_samples(X)} rows."
-            )
-        labeled = labeled_mask(y)
-        if not labeled.any():
-            raise ValueError("y has no labelled row: every entry is -1.")
-        check_classification_targets(y[labeled])
-        self.classes_ = np.unique(y[labeled])
+        y, labeled, self.classes_ = _check_semi_supervised_target(
+            X, y, type(self).__name__
+        )
         if groups is None:
             groups = getattr(X, "map_ids", None)
         if groups is not None:
@@ -264,7 +251,7 @@ class MapCalibratedClassifierCV(MetaEstimatorMixin, ClassifierMixin, BaseEstimat
             hidden = index[test]
             model = clone(self.estimator).fit(X, _hide_labels(y, hidden), **fit_params)
             proba = np.asarray(model.predict_proba(X))[hidden]
-            held_out[test] = _align_columns(proba, model.classes_, self.classes_)
+            held_out[test] = _align_proba_columns(proba, model.classes_, self.classes_)
         missing = np.isnan(held_out).any(axis=1)
         if missing.any():
             raise ValueError(
@@ -298,7 +285,7 @@ class MapCalibratedClassifierCV(MetaEstimatorMixin, ClassifierMixin, BaseEstimat
         """
         check_is_fitted(self)
         proba = np.asarray(self.estimator_.predict_proba(X), dtype=np.float64)
-        proba = _align_columns(proba, self.estimator_.classes_, self.classes_)
+        proba = _align_proba_columns(proba, self.estimator_.classes_, self.classes_)
         return _scaled_proba(proba, self.temperature_)
 
     def predict(self, X):
@@ -325,16 +312,3 @@ class MapCalibratedClassifierCV(MetaEstimatorMixin, ClassifierMixin, BaseEstimat
         tags.classifier_tags.multi_class = base.classifier_tags.multi_class
         tags.classifier_tags.poor_score = base.classifier_tags.poor_score
         return tags
-
-
-def _align_columns(proba, from_classes, to_classes):
-    """``proba``'s columns moved to ``to_classes`` (absent classes get 0)."""
-    from_classes = np.asarray(from_classes)
-    if from_classes.shape == to_classes.shape and np.array_equal(
-        from_classes, to_classes
-    ):
-        return proba
-    out = np.zeros((proba.shape[0], to_classes.size))
-    position = np.searchsorted(to_classes, from_classes)
-    out[:, position] = proba
-    return out

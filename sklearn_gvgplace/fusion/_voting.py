@@ -13,14 +13,11 @@ from sklearn.utils.metadata_routing import (
     process_routing,
 )
 from sklearn.utils.metaestimators import _BaseComposition
-from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import (
-    _num_samples,
     check_is_fitted,
-    column_or_1d,
 )
 
-from ..utils import labeled_mask
+from ..utils._labels import _align_proba_columns, _check_semi_supervised_target
 from ..utils._parallel import parallel_starmap
 from ..utils._routing import call_with_graph
 
@@ -149,21 +146,7 @@ class SemiSupervisedVotingClassifier(
         self : object
         """
         names, members = self._checked_members()
-        if y is None:
-            raise ValueError(
-                f"{type(self).__name__} requires y to be passed, but the target y "
-                "is None."
-            )
-        y = column_or_1d(y, warn=True)
-        if y.shape[0] != _num_samples(X):
-            raise ValueError(
-                f"y has {y.shape[0]} labels but X has {_num_samples(X)} rows."
-            )
-        labeled = labeled_mask(y)
-        if not labeled.any():
-            raise ValueError("y has no labelled row: every entry is -1.")
-        check_classification_targets(y[labeled])
-        self.classes_ = np.unique(y[labeled])
+        y, _, self.classes_ = _check_semi_supervised_target(X, y, type(self).__name__)
         routed = self._route("fit", fit_params)
         jobs = ((est, X, y, routed[name].fit) for name, est in zip(names, members))
         self.estimators_ = parallel_starmap(_fit_member, jobs, n_jobs=self.n_jobs)
@@ -218,8 +201,7 @@ class SemiSupervisedVotingClassifier(
             )
             # A member may have seen fewer classes (labels of one class only
             # in rows it dropped); its missing columns are 0.
-            aligned = np.zeros((proba.shape[0], self.classes_.size))
-            aligned[:, np.searchsorted(self.classes_, est.classes_)] = proba
+            aligned = _align_proba_columns(proba, est.classes_, self.classes_)
             total = w * aligned if total is None else total + w * aligned
         return total / weights.sum()
 

@@ -65,3 +65,34 @@ def labeled_mask(y):
     [True, False, True]
     """
     return ~unlabeled_mask(y)
+
+
+def _check_semi_supervised_target(X, y, owner):
+    """``y`` as a 1-d array of one label per row of X, its labelled rows and
+    their classes; a clear error when y is None, misaligned or all -1."""
+    from sklearn.utils.multiclass import check_classification_targets
+    from sklearn.utils.validation import _num_samples, column_or_1d
+
+    if y is None:
+        raise ValueError(f"{owner} requires y to be passed, but the target y is None.")
+    y = column_or_1d(y, warn=True)
+    if y.shape[0] != _num_samples(X):
+        raise ValueError(f"y has {y.shape[0]} labels but X has {_num_samples(X)} rows.")
+    labeled = labeled_mask(y)
+    if not labeled.any():
+        raise ValueError("y has no labelled row: every entry is -1.")
+    check_classification_targets(y[labeled])
+    return y, labeled, np.unique(y[labeled])
+
+
+def _align_proba_columns(proba, from_classes, to_classes):
+    """``proba``'s columns (``from_classes``) moved to ``to_classes``, sorted;
+    a class the model never saw gets probability 0."""
+    from_classes = np.asarray(from_classes)
+    if from_classes.shape == to_classes.shape and np.array_equal(
+        from_classes, to_classes
+    ):
+        return proba
+    out = np.zeros((proba.shape[0], to_classes.size))
+    out[:, np.searchsorted(to_classes, from_classes)] = proba
+    return out
