@@ -10,19 +10,12 @@ Run: ``python benchmarks/average_runs.py A.json:EST B.json:EST [--weight 0.5]``
 """
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
+from _run_files import DEFAULT_DATA, load_run, rescored_row, summary_line
 
-from sklearn_gvgplace.experiments import load_real_maps, score_map, summarize_protocols
-
-DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-
-
-def _run(spec):
-    path, _, estimator = spec.partition(":")
-    return json.loads(Path(path).read_text()), estimator or "default"
+from sklearn_gvgplace.experiments import load_real_maps, score_map
 
 
 def main(argv=None):
@@ -32,7 +25,7 @@ def main(argv=None):
     parser.add_argument("--weight", type=float, default=0.5, help="weight of B")
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
     args = parser.parse_args(argv)
-    (ra, ea), (rb, eb) = _run(args.a), _run(args.b)
+    (_, ra, ea), (_, rb, eb) = load_run(args.a), load_run(args.b)
     maps = load_real_maps(args.data_dir)
     protocols = []
     for pa in ra["protocols"]:
@@ -51,24 +44,11 @@ def main(argv=None):
             pred = np.asarray(a["classes"])[mean.argmax(axis=1)]
             labels = maps[row["map"]].labels
             scores = score_map(labels, pred, classes=row["classes"])
-            # The trivial rates depend on the training labels only: the runs'.
-            for trivial in ("majority", "stratified", "ceiling"):
-                scores[trivial] = row[trivial]
-            rows.append({**row, **scores, "estimator": "mean"})
+            rows.append(rescored_row(row, scores, "mean"))
         protocols.append({"name": pa["name"], "rows": rows})
     averaged = {"protocols": protocols}
     for name, run, est in (("A", ra, ea), ("B", rb, eb), ("mean", averaged, "mean")):
-        summary = summarize_protocols(run)
-        cells = []
-        for p in summary:
-            s = summary[p].get(est)
-            if s:
-                cells.append(
-                    f"{p} {100 * s['mean']:.1f} (worst {100 * s['worst']:.1f}; "
-                    f"{s['above_majority']}/{s['n_maps']}; majority "
-                    f"{100 * s['majority']:.1f})"
-                )
-        print(f"{name}: " + " | ".join(cells))
+        print(f"{name}: " + summary_line(run, est))
 
 
 if __name__ == "__main__":

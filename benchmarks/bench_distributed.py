@@ -16,7 +16,7 @@ slows the 2-worker run most). The workers are started and warmed up
 pools at one thread. ``--ray`` adds Ray with 2 CPUs.
 
 Run: ``PYTHONPATH=. python benchmarks/bench_distributed.py [--repeat 2] [--ray]
-[--scale 1.0]``
+[--scale 1.0] [--grid layers|equal] [--search-scale 0.3] [--refit]``
 (the workers import the package from the environment or from PYTHONPATH).
 """
 
@@ -35,7 +35,18 @@ from sklearn_gvgplace.datasets import make_buildings
 from sklearn_gvgplace.utils import worker_env
 from sklearn_gvgplace.utils._parallel import _thread_counts
 
-GRID = {"fuse__estimator__lambda_graph": [0.0, 1.0], "gvg__n_layers": [1, 2]}
+# Two grids of 4 candidates. "layers" (the figures of docs/cluster.rst) mixes
+# fits of one and two layers, so its 12 fits are of two lengths and one worker
+# idles at the end (greedy dispatch caps 2 workers near 1.8x); "equal" varies
+# parameters that leave a fit's cost alone, so the cap is 2x.
+GRIDS = {
+    "layers": {"fuse__estimator__lambda_graph": [0.0, 1.0], "gvg__n_layers": [1, 2]},
+    "equal": {
+        "fuse__estimator__lambda_graph": [0.5, 1.0],
+        "fuse__estimator__weight_decay": [1e-4, 1e-3],
+    },
+}
+GRID = GRIDS["layers"]
 
 
 def load():
@@ -204,12 +215,25 @@ def main():
     parser.add_argument(
         "--refit", action="store_true", help="time the search's final refit too"
     )
+    parser.add_argument("--grid", choices=sorted(GRIDS), default="layers")
+    parser.add_argument(
+        "--search-scale",
+        type=float,
+        default=0.3,
+        help="size of the grid search's 3 buildings (longer fits: less dispatch)",
+    )
     args = parser.parse_args()
-    global REFIT
+    global REFIT, GRID
     REFIT = args.refit
+    GRID = GRIDS[args.grid]
 
-    X = NodeTable.from_graphs(make_buildings(3, scale=0.3, random_state=0))
-    print(f"{os.cpu_count()} cores, {len(X)} places in the grid search; {load()}")
+    X = NodeTable.from_graphs(
+        make_buildings(3, scale=args.search_scale, random_state=0)
+    )
+    print(
+        f"{os.cpu_count()} cores, {len(X)} places in the grid search "
+        f"(grid {args.grid!r}: {GRID}); {load()}"
+    )
     print(f"ceiling: 2 busy processes do {ceiling():.2f}x the work of 1 ({load()})")
     # 1 worker: joblib runs the tasks of a 1-core cluster in the calling
     # process (n_jobs resolves to 1), so the reference runs here, one thread

@@ -245,12 +245,13 @@ def _training_graphs(fold, maps, synthetic, transductive):
 
 
 def _predictions(model, X):
-    """``{"": (labels, proba)}``, plus ``{" L<l>": (labels, None)}`` per layer.
+    """``{"": (labels, proba)}``, plus ``{" L<l>": (labels, proba)}`` per layer.
 
     ``proba`` is ``(classes, probabilities)`` (None without
     ``predict_proba``); a pipeline ending in a multi-layer
     :class:`~sklearn_gvgplace.ConfidenceTreeFuser` also gives each layer's own
-    labels, spread down to the layer-1 nodes (the paper's per-layer tables).
+    labels and probabilities, spread down to the layer-1 nodes (the paper's
+    per-layer tables).
     """
     last = model[-1] if hasattr(model, "steps") else None
     if hasattr(last, "predict_layer") and len(getattr(last, "estimators_", ())) > 1:
@@ -259,9 +260,10 @@ def _predictions(model, X):
         proba = np.asarray(last.predict_proba(layered))
         out = {"": (last.classes_[proba.argmax(axis=1)], (last.classes_, proba))}
         for level in range(len(last.estimators_)):
+            layer_proba = np.asarray(last.predict_layer_proba(layered, level))
             out[f" L{level + 1}"] = (
-                np.asarray(last.predict_layer(layered, level)),
-                None,
+                last.classes_[layer_proba.argmax(axis=1)],
+                (last.classes_, layer_proba),
             )
     elif hasattr(model, "predict_proba"):
         proba = np.asarray(model.predict_proba(X))

@@ -13,7 +13,7 @@ from sklearn.base import (
     clone,
 )
 from sklearn.utils import get_tags
-from sklearn.utils._param_validation import HasMethods
+from sklearn.utils._param_validation import HasMethods, StrOptions
 from sklearn.utils.metadata_routing import (
     MetadataRouter,
     MethodMapping,
@@ -68,6 +68,15 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         Base estimator with ``fit`` and ``predict_proba``.
     use_completeness : bool, default=True
         Confidence c = p * q as in eq. 2; if False, c = p (an ablation).
+    fusion : {"confidence_tree", "mean"}, default="confidence_tree"
+        How the layers' outputs become one label per layer-1 node.
+        ``"confidence_tree"`` is the paper's Algorithm 2: each node takes the
+        label of the layer whose (optimised) confidence wins.
+        ``"mean"`` averages, per layer-1 node, the class probabilities of the
+        node and of its ancestors in every layer, weighted by their
+        completeness q (equal weights when ``use_completeness=False``): a
+        soft vote of the layers. Fusion happens at prediction only; it can be
+        changed with ``set_params`` on a fitted fuser.
 
     Attributes
     ----------
@@ -101,11 +110,13 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
     _parameter_constraints = {
         "estimator": [HasMethods(["fit", "predict_proba"])],
         "use_completeness": ["boolean"],
+        "fusion": [StrOptions({"confidence_tree", "mean"})],
     }
 
-    def __init__(self, estimator, *, use_completeness=True):
+    def __init__(self, estimator, *, use_completeness=True, fusion="confidence_tree"):
         self.estimator = estimator
         self.use_completeness = use_completeness
+        self.fusion = fusion
 
     # ------------------------------------------------------------------ input
     def _layers(self, X, *, reset, y=None):
@@ -258,16 +269,47 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         return outputs
 
     def _fuse(self, X):
+        """The layers, their outputs, the fused probabilities of the layer-1
+        rows and the fused codes (indices into ``classes_``)."""
         check_is_fitted(self)
         layered, _ = self._layers(X, reset=False)
         outputs = self._layer_outputs(layered)
+        if self.fusion == "mean":
+            proba = self._mean_fusion(layered, outputs)
+            return layered, outputs, proba, proba.argmax(axis=1)
         codes, source = fuse_confidence_trees(
             layered.parents(),
             [best for _, best, _ in outputs],
             [conf for _, _, conf in outputs],
             return_layer=True,
         )
-        return layered, outputs, codes, source
+        # The probabilities of the layer whose label each row took.
+        proba = np.empty((len(layered), self.classes_.size))
+        for level, (full, _, _) in enumerate(outputs):
+            rows = source == level
+            proba[rows] = full[layered.ancestors(level)[rows]]
+        return layered, outputs, proba, codes
+
+    def _mean_fusion(self, layered, outputs):
+        """Completeness-weighted mean of every layer's probabilities, per
+        layer-1 row (the row itself and its ancestors)."""
+        total = np.zeros((len(layered), self.classes_.size))
+        weight = np.zeros(len(layered))
+        for level, ((full, _, _), layer) in enumerate(zip(outputs, layered.layers)):
+            rows = layered.ancestors(level)
+            q = layer.completeness[rows] if self.use_completeness else 1.0
+            q = np.broadcast_to(np.asarray(q, dtype=np.float64), rows.shape)
+            total += q[:, None] * full[rows]
+            weight += q
+        # A row that no layer saw (q = 0 everywhere) takes the plain mean.
+        blind = weight <= 0
+        if np.any(blind):
+            total[blind] = sum(
+                full[layered.ancestors(level)[blind]]
+                for level, (full, _, _) in enumerate(outputs)
+            )
+            weight[blind] = len(outputs)
+        return total / weight[:, None]
 
     def predict(self, X):
         """Fused labels of the layer-1 rows.
@@ -280,14 +322,16 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         -------
         y : ndarray of shape (n_samples,)
         """
-        _, _, codes, _ = self._fuse(X)
+        _, _, _, codes = self._fuse(X)
         return self.classes_[codes]
 
     def predict_proba(self, X):
-        """Class probabilities of the layer whose label each row took.
+        """Fused class probabilities of the layer-1 rows.
 
-        The row of the ancestor (or the node itself) whose confidence won in
-        Algorithm 2, so that ``predict`` is the argmax of ``predict_proba``.
+        With ``fusion="confidence_tree"``, the probabilities of the layer
+        whose label each row took in Algorithm 2 (its ancestor's, or its
+        own); with ``fusion="mean"``, the weighted mean over the layers.
+        Either way ``predict`` is the argmax of ``predict_proba``.
 
         Parameters
         ----------
@@ -297,11 +341,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         -------
         proba : ndarray of shape (n_samples, n_classes)
         """
-        layered, outputs, _, source = self._fuse(X)
-        proba = np.empty((len(layered), self.classes_.size))
-        for level, (full, _, _) in enumerate(outputs):
-            rows = source == level
-            proba[rows] = full[layered.ancestors(level)[rows]]
+        _, _, proba, _ = self._fuse(X)
         return proba
 
     def predict_layer(self, X, layer):
@@ -319,14 +359,33 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         -------
         y : ndarray of shape (n_samples,)
         """
+        proba = self.predict_layer_proba(X, layer)
+        return self.classes_[proba.argmax(axis=1)]
+
+    def predict_layer_proba(self, X, layer):
+        """Layer ``layer``'s own class probabilities spread down to the
+        layer-1 rows.
+
+        Parameters
+        ----------
+        X : LayeredGraph
+        layer : int
+            0 = bottom.
+
+        Returns
+        -------
+        proba : ndarray of shape (n_samples, n_classes)
+            Columns in the order of ``classes_`` (zero for a class the
+            layer's estimator never saw).
+        """
         check_is_fitted(self)
         layered, _ = self._layers(X, reset=False)
         if not (isinstance(layer, Integral) and 0 <= layer < self.n_layers_):
             raise ValueError(
                 f"layer must be an integer in [0, {self.n_layers_}), got {layer!r}."
             )
-        _, best, _ = self._layer_outputs(layered)[layer]
-        return self.classes_[layered.spread_down(best, layer)]
+        full, _, _ = self._layer_outputs(layered)[layer]
+        return layered.spread_down(full, layer)
 
     def layer_confidences(self, X):
         """Labels and confidences c = p * q of every node of every layer.

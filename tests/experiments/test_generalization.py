@@ -290,10 +290,24 @@ def test_run_protocols_scores_each_layer_of_a_fuser():
     )
     names = [r["estimator"] for r in results["protocols"][0]["rows"]]
     assert names == ["lr", "lr L1", "lr L2"]
-    # The fused labels come with confidences in [1/3, 1]; the layers' do not.
+    # Fused and per-layer labels come with their class probabilities (the
+    # layers' own, spread down to the layer-1 nodes); labels are the argmax.
     conf = np.asarray(results["confidences"]["ab|0|lr|B"])
     assert conf.shape == (b.n_nodes,) and conf.min() >= 1 / 3 - 1e-9
-    assert "ab|0|lr L2|B" not in results["confidences"]
+    for name in names:
+        stored = results["probabilities"][f"ab|0|{name}|B"]
+        proba = np.asarray(stored["proba"])
+        assert proba.shape == (b.n_nodes, len(stored["classes"]))
+        np.testing.assert_allclose(proba.sum(axis=1), 1.0, atol=1e-5)
+        np.testing.assert_array_equal(
+            results["predictions"][f"ab|0|{name}|B"],
+            np.asarray(stored["classes"])[proba.argmax(axis=1)],
+        )
+    # The layers differ from the fused output somewhere, or the test is moot.
+    assert any(
+        results["predictions"][f"ab|0|{name}|B"] != results["predictions"]["ab|0|lr|B"]
+        for name in names[1:]
+    )
 
 
 def test_run_protocols_keeps_probabilities_and_the_temperature_of_calibration():

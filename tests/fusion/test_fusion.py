@@ -208,3 +208,89 @@ def test_fuser_warns_when_a_layer_learns_the_unlabelled_marker():
     layered = MultiLayerGVGTransformer(n_layers=2).fit_transform(X)
     with pytest.warns(UserWarning, match="LabeledOnlyClassifier"):
         ConfidenceTreeFuser(LogisticRegression(max_iter=50)).fit(layered, X.labels)
+
+
+@pytest.fixture(scope="module")
+def two_building_layers():
+    from sklearn_gvgplace import MultiLayerGVGTransformer, NodeTable
+    from sklearn_gvgplace.datasets import make_office_building
+
+    a = make_office_building("corridor", scale=0.3, random_state=0)
+    b = make_office_building("loop", scale=0.3, random_state=1)
+    X = NodeTable.from_graphs([a, b])
+    return MultiLayerGVGTransformer(n_layers=3).fit_transform(X), X.labels
+
+
+def test_layer_probabilities_are_the_layers_own_spread_down(two_building_layers):
+    layered, y = two_building_layers
+    fuser = ConfidenceTreeFuser(LogisticRegression(max_iter=300)).fit(layered, y)
+    for level, layer in enumerate(layered.layers):
+        proba = fuser.predict_layer_proba(layered, level)
+        own = fuser.estimators_[level].predict_proba(layer.features)
+        np.testing.assert_allclose(proba, own[layered.ancestors(level)])
+        np.testing.assert_array_equal(
+            fuser.predict_layer(layered, level), fuser.classes_[proba.argmax(axis=1)]
+        )
+    with pytest.raises(ValueError, match="layer must be an integer"):
+        fuser.predict_layer_proba(layered, 3)
+
+
+def test_confidence_tree_probabilities_come_from_one_layer(two_building_layers):
+    layered, y = two_building_layers
+    fuser = ConfidenceTreeFuser(LogisticRegression(max_iter=300)).fit(layered, y)
+    fused = fuser.predict_proba(layered)
+    per_layer = [fuser.predict_layer_proba(layered, k) for k in range(3)]
+    from_some_layer = np.zeros(len(layered), dtype=bool)
+    for proba in per_layer:
+        from_some_layer |= np.all(np.isclose(fused, proba), axis=1)
+    assert from_some_layer.all()
+    np.testing.assert_array_equal(
+        fuser.predict(layered), fuser.classes_[fused.argmax(axis=1)]
+    )
+
+
+@pytest.mark.parametrize("use_completeness", [True, False])
+def test_mean_fusion_is_the_weighted_mean_of_the_layers(
+    two_building_layers, use_completeness
+):
+    layered, y = two_building_layers
+    fuser = ConfidenceTreeFuser(
+        LogisticRegression(max_iter=300),
+        fusion="mean",
+        use_completeness=use_completeness,
+    ).fit(layered, y)
+    total, weight = 0.0, 0.0
+    for level, layer in enumerate(layered.layers):
+        q = layer.completeness[layered.ancestors(level)] if use_completeness else 1.0
+        q = np.broadcast_to(q, (len(layered),))[:, None]
+        total = total + q * fuser.predict_layer_proba(layered, level)
+        weight = weight + q
+    fused = fuser.predict_proba(layered)
+    np.testing.assert_allclose(fused, total / weight)
+    np.testing.assert_allclose(fused.sum(axis=1), 1.0)
+    np.testing.assert_array_equal(
+        fuser.predict(layered), fuser.classes_[fused.argmax(axis=1)]
+    )
+
+
+def test_fusion_changes_at_prediction_without_refit(two_building_layers):
+    layered, y = two_building_layers
+    fuser = ConfidenceTreeFuser(LogisticRegression(max_iter=300)).fit(layered, y)
+    tree = fuser.predict_proba(layered)
+    coefs = [est.coef_.copy() for est in fuser.estimators_]
+    mean = fuser.set_params(fusion="mean").predict_proba(layered)
+    refit = ConfidenceTreeFuser(LogisticRegression(max_iter=300), fusion="mean")
+    np.testing.assert_allclose(mean, refit.fit(layered, y).predict_proba(layered))
+    for est, coef in zip(fuser.estimators_, coefs):
+        np.testing.assert_array_equal(est.coef_, coef)
+    # The two rules differ on these maps (else the option would be moot here).
+    assert not np.allclose(tree, mean)
+
+
+def test_mean_fusion_of_one_layer_is_the_base_estimator():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(60, 4))
+    y = (X[:, 0] > 0).astype(int)
+    base = LogisticRegression().fit(X, y)
+    fuser = ConfidenceTreeFuser(LogisticRegression(), fusion="mean").fit(X, y)
+    np.testing.assert_allclose(fuser.predict_proba(X), base.predict_proba(X))

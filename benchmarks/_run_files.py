@@ -1,0 +1,49 @@
+"""Helpers of the scripts that re-score stored protocol runs without refitting
+(``average_runs.py``, ``smooth_runs.py``, ``compare_fusion.py``)."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from sklearn_gvgplace.experiments import summarize_protocols
+
+DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+def load_run(spec, default="default"):
+    """``RUN.json[:ESTIMATOR]`` -> (path, results, estimator); a clear error
+    when the run has no such estimator."""
+    path, _, estimator = spec.partition(":")
+    estimator = estimator or default
+    run = json.loads(Path(path).read_text())
+    found = {r["estimator"] for p in run["protocols"] for r in p["rows"]}
+    if estimator not in found:
+        raise SystemExit(f"{path}: no estimator {estimator!r}; it has {sorted(found)}")
+    return path, run, estimator
+
+
+def rescored_row(row, scores, estimator):
+    """A run's row with new scores; the trivial rates depend on the training
+    labels only, so they stay the run's."""
+    for trivial in ("majority", "stratified", "ceiling"):
+        scores[trivial] = row[trivial]
+    return {**row, **scores, "estimator": estimator}
+
+
+def summary_line(results, estimator):
+    """Mean of the protocol means, and per protocol: mean % (worst %; maps
+    above majority; majority %)."""
+    cells, means = [], []
+    for name, per in summarize_protocols(results).items():
+        s = per.get(estimator)
+        if not s:
+            continue
+        means.append(s["mean"])
+        cells.append(
+            f"{name} {100 * s['mean']:.1f} (worst {100 * s['worst']:.1f}; "
+            f"{s['above_majority']}/{s['n_maps']}; majority "
+            f"{100 * s['majority']:.1f})"
+        )
+    mean = 100 * float(np.mean(means)) if means else float("nan")
+    return f"mean of protocols {mean:.1f} | " + " | ".join(cells)
