@@ -47,3 +47,18 @@ def summary_line(results, estimator):
         )
     mean = 100 * float(np.mean(means)) if means else float("nan")
     return f"mean of protocols {mean:.1f} | " + " | ".join(cells)
+
+
+def class_recall(run, label):
+    """Recall of ``label`` over every test node of a run that has it."""
+    hit = total = 0
+    for protocol in run["protocols"]:
+        for row in protocol["rows"]:
+            classes = row["classes"]
+            if label not in classes:
+                continue
+            i = classes.index(label)
+            confusion = np.asarray(row["confusion"])
+            hit += confusion[i, i]
+            total += confusion[i].sum()
+    return hit / total if total else float("nan")

@@ -8,9 +8,9 @@ compared on the same fitted networks without refitting:
 - ``confidence_tree``: the paper's Algorithm 2 (the run's own output; this
   script recomputes it from the layers and reports any node where it
   differs from the stored labels, a check that the replay is right);
-- ``mean``: ``ConfidenceTreeFuser(fusion="mean")``, the completeness-weighted
-  mean of the layers' probabilities;
-- ``mean, q=1``: the same with equal weights (``use_completeness=False``);
+- ``mean_completeness``: ``ConfidenceTreeFuser(fusion="mean")``, the
+  completeness-weighted mean of the layers' probabilities;
+- ``mean``: the same with equal weights (``use_completeness=False``);
 - each layer alone.
 
 The rules are the package's own: a ConfidenceTreeFuser whose layer
@@ -18,14 +18,24 @@ estimators replay the stored probabilities, switched with ``set_params``.
 The hierarchy (parents, completeness) of each test map is rebuilt with the
 transformer of ``make_gvg_pipeline()``; it depends on the map only.
 
-Run: ``python benchmarks/compare_fusion.py RUN.json[:EST]``
+``--json OUT`` writes the re-scored rows (estimator = rule name) for
+``pretrained_scores.py`` and ``combine_generalization.py``.
+
+Run: ``python benchmarks/compare_fusion.py RUN.json[:EST] [--json OUT]``
 """
 
 import argparse
+import json
 from pathlib import Path
 
 import numpy as np
-from _run_files import DEFAULT_DATA, load_run, rescored_row, summary_line
+from _run_files import (
+    DEFAULT_DATA,
+    class_recall,
+    load_run,
+    rescored_row,
+    summary_line,
+)
 from sklearn.base import BaseEstimator, ClassifierMixin
 
 from sklearn_gvgplace import ConfidenceTreeFuser, NodeTable, make_gvg_pipeline
@@ -61,9 +71,9 @@ def stored_fuser(layered, classes, layer_proba):
 
 
 RULES = {
-    "confidence_tree": {"fusion": "confidence_tree"},
-    "mean": {"fusion": "mean"},
-    "mean, q=1": {"fusion": "mean", "use_completeness": False},
+    "confidence_tree": {"fusion": "confidence_tree", "use_completeness": True},
+    "mean_completeness": {"fusion": "mean", "use_completeness": True},
+    "mean": {"fusion": "mean", "use_completeness": False},
 }
 
 
@@ -71,6 +81,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", help="RUN.json[:ESTIMATOR]")
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
+    parser.add_argument("--json", type=Path, help="write the re-scored rows here")
     args = parser.parse_args(argv)
     path, run, estimator = load_run(args.run)
     maps = load_real_maps(args.data_dir)
@@ -79,6 +90,7 @@ def main(argv=None):
     rules = tuple(RULES)
     scored = {rule: [] for rule in rules}
     mismatches = 0
+    predictions = {}
     n_layers = transformer.n_layers
     for protocol in run["protocols"]:
         rows = {rule: [] for rule in rules}
@@ -107,6 +119,9 @@ def main(argv=None):
                     mismatches += int(np.sum(pred != stored))
                 scores = score_map(maps[name].labels, pred, classes=row["classes"])
                 rows[rule].append(rescored_row(row, scores, rule))
+                predictions[f"{protocol['name']}|{row['fold']}|{rule}|{name}"] = (
+                    pred.tolist()
+                )
         for rule in rules:
             scored[rule].append({"name": protocol["name"], "rows": rows[rule]})
     print(
@@ -133,7 +148,29 @@ def main(argv=None):
         *((rule, {"protocols": scored[rule]}, rule) for rule in rules),
         *((k, v, f"{estimator} {k}") for k, v in layers.items()),
     ]:
-        print(f"  {label:16s} " + summary_line(results, est))
+        print(
+            f"  {label:17s} class-2 recall {100 * class_recall(results, 2):.1f} | "
+            f"doorway recall {100 * class_recall(results, 4):.1f} | "
+            + summary_line(results, est)
+        )
+    if args.json is not None:
+        merged = [
+            {
+                "name": p["name"],
+                "rows": [r for rule in rules for r in scored[rule][i]["rows"]],
+            }
+            for i, p in enumerate(run["protocols"])
+        ]
+        args.json.write_text(
+            json.dumps(
+                {
+                    "protocols": merged,
+                    "predictions": predictions,
+                    "transductive": run.get("transductive"),
+                }
+            )
+        )
+        print(f"wrote {args.json}")
 
 
 if __name__ == "__main__":

@@ -16,7 +16,13 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-from _run_files import DEFAULT_DATA, load_run, rescored_row, summary_line
+from _run_files import (
+    DEFAULT_DATA,
+    class_recall,
+    load_run,
+    rescored_row,
+    summary_line,
+)
 
 from sklearn_gvgplace.baselines._potts import _potts_inference
 from sklearn_gvgplace.experiments import load_real_maps, score_map
@@ -57,21 +63,6 @@ def smooth_run(run, estimator, maps, weight, mode):
     return {"protocols": protocols}
 
 
-def _class_recall(run, label):
-    """Recall of ``label`` over every test node of a run that has it."""
-    hit = total = 0
-    for protocol in run["protocols"]:
-        for row in protocol["rows"]:
-            classes = row["classes"]
-            if label not in classes:
-                continue
-            i = classes.index(label)
-            confusion = np.asarray(row["confusion"])
-            hit += confusion[i, i]
-            total += confusion[i].sum()
-    return hit / total if total else float("nan")
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="+", help="RUN.json[:ESTIMATOR]")
@@ -87,8 +78,8 @@ def main(argv=None):
             smoothed = smooth_run(run, estimator, maps, weight, args.mode)
             print(
                 f"  w={weight:<5g} class-2 recall "
-                f"{100 * _class_recall(smoothed, 2):.1f} | doorway recall "
-                f"{100 * _class_recall(smoothed, 4):.1f} | "
+                f"{100 * class_recall(smoothed, 2):.1f} | doorway recall "
+                f"{100 * class_recall(smoothed, 4):.1f} | "
                 + summary_line(smoothed, f"w={weight:g}")
             )
 

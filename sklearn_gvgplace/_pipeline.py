@@ -17,6 +17,8 @@ def make_gvg_pipeline(
     beta=1 / 3,
     max_range=DEFAULT_MAX_RANGE,
     ensemble=True,
+    fusion="mean",
+    use_completeness=None,
     random_state=None,
     n_jobs=None,
     **classifier_params,
@@ -33,13 +35,17 @@ def make_gvg_pipeline(
     36 hand-engineered scan features. Grid searches address ``gvg__n_layers``,
     ``fuse__estimator__ranges__lambda_graph`` and
     ``fuse__estimator__hand__lambda_graph``; ``ensemble=False`` gives one
-    network per layer (``fuse__estimator__lambda_graph``).
+    network per layer (``fuse__estimator__lambda_graph``). The layers'
+    outputs are fused by their mean (``fusion="mean"``, a soft vote of the
+    layers); ``fusion="confidence_tree"`` is the paper's Algorithm 2.
 
     The defaults are what did best on the cross-building protocols of
     :mod:`sklearn_gvgplace.experiments` (``docs/results.md``): the two
     networks fail on different buildings (the paper's on large rooms and
     labs, the other on corridors), and their mean is ahead of either on the
-    mean over the protocols and on the worst maps. :func:`make_paper_pipeline`
+    mean over the protocols and on the worst maps; the mean of the layers
+    beats Algorithm 2's choice of one layer per node on the same networks.
+    :func:`make_paper_pipeline`
     keeps the paper's exact configuration (one network). What lifts the
     labels on unseen buildings most is the training data: add synthetic
     buildings of realistic variety to the labelled maps
@@ -68,6 +74,16 @@ def make_gvg_pipeline(
         ``lambda_graph``, ``max_range``, ``random_state`` and
         ``classifier_params`` apply to both. False: one network, the
         paper's, as in version 0.1.0.
+    fusion : {"mean", "confidence_tree"}, default="mean"
+        ``fusion`` of the :class:`ConfidenceTreeFuser`: the mean of the
+        layers' probabilities at every layer-1 node, or the paper's
+        Algorithm 2 (the layer whose confidence wins gives the label).
+    use_completeness : bool, default=None
+        ``use_completeness`` of the fuser: weigh each layer by its scans'
+        completeness q (the confidence c = p * q of eq. 2 in Algorithm 2, the
+        weights of the mean). None: True with ``"confidence_tree"`` (the
+        paper's), False with ``"mean"`` (equal weights, which did better on
+        the protocols).
     random_state : int, RandomState instance or None, default=None
         Seed of the classifiers.
     n_jobs : int, default=None
@@ -89,6 +105,8 @@ def make_gvg_pipeline(
     >>> single = make_gvg_pipeline(ensemble=False)
     >>> single.get_params()["fuse__estimator__hand_features"]
     False
+    >>> pipe.get_params()["fuse__fusion"], pipe.get_params()["fuse__use_completeness"]
+    ('mean', False)
     """
     from .neural_network import GraphRegularizedSAEClassifier  # imports torch
 
@@ -123,7 +141,18 @@ def make_gvg_pipeline(
                     n_jobs=n_jobs,
                 ),
             ),
-            ("fuse", ConfidenceTreeFuser(classifier)),
+            (
+                "fuse",
+                ConfidenceTreeFuser(
+                    classifier,
+                    fusion=fusion,
+                    use_completeness=(
+                        fusion == "confidence_tree"
+                        if use_completeness is None
+                        else use_completeness
+                    ),
+                ),
+            ),
         ]
     )
 

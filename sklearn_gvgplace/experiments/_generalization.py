@@ -464,8 +464,8 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
     names : sequence of str, default=None
         Among ``"default"`` (:func:`~sklearn_gvgplace.make_gvg_pipeline`),
         ``"paper"`` (:func:`~sklearn_gvgplace.make_paper_pipeline`),
-        ``"ensemble"`` (``make_gvg_pipeline(ensemble=True)``, the default's
-        configuration under a fixed name),
+        ``"ensemble"`` (``make_gvg_pipeline(fusion="confidence_tree")``: the
+        default's two networks per layer, fused by the paper's Algorithm 2),
         ``"SPCoGVG"``, ``"SVM"``, ``"AdaBoost"``. None: ``"default"``,
         ``"SPCoGVG"`` and ``"SVM"``.
     random_state : int, default=0
@@ -494,7 +494,7 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
     factories = {
         "default": make_gvg_pipeline,
         "paper": make_paper_pipeline,
-        "ensemble": partial(make_gvg_pipeline, ensemble=True),
+        "ensemble": partial(make_gvg_pipeline, ensemble=True, fusion="confidence_tree"),
         "SPCoGVG": make_spcogvg_pipeline,
         "SVM": make_svm_pipeline,
         "AdaBoost": make_adaboost_pipeline,
