@@ -18,8 +18,9 @@ estimators replay the stored probabilities, switched with ``set_params``.
 The hierarchy (parents, completeness) of each test map is rebuilt with the
 transformer of ``make_gvg_pipeline()``; it depends on the map only.
 
-``--json OUT`` writes the re-scored rows (estimator = rule name) for
-``pretrained_scores.py`` and ``combine_generalization.py``.
+``--json OUT`` writes the re-scored rows, labels and probabilities
+(estimator = rule name) for ``pretrained_scores.py``,
+``combine_generalization.py`` and ``plot_calibration.py``.
 
 Run: ``python benchmarks/compare_fusion.py RUN.json[:EST] [--json OUT]``
 """
@@ -90,7 +91,7 @@ def main(argv=None):
     rules = tuple(RULES)
     scored = {rule: [] for rule in rules}
     mismatches = 0
-    predictions = {}
+    predictions, probabilities = {}, {}
     n_layers = transformer.n_layers
     for protocol in run["protocols"]:
         rows = {rule: [] for rule in rules}
@@ -114,14 +115,18 @@ def main(argv=None):
             stored = np.asarray(run["predictions"][key.format(estimator)])
             fuser = stored_fuser(layered, classes, layer_proba)
             for rule in rules:
-                pred = fuser.set_params(**RULES[rule]).predict(layered)
+                proba = fuser.set_params(**RULES[rule]).predict_proba(layered)
+                pred = classes[proba.argmax(axis=1)]
                 if rule == "confidence_tree":
                     mismatches += int(np.sum(pred != stored))
                 scores = score_map(maps[name].labels, pred, classes=row["classes"])
                 rows[rule].append(rescored_row(row, scores, rule))
-                predictions[f"{protocol['name']}|{row['fold']}|{rule}|{name}"] = (
-                    pred.tolist()
-                )
+                out_key = f"{protocol['name']}|{row['fold']}|{rule}|{name}"
+                predictions[out_key] = pred.tolist()
+                probabilities[out_key] = {
+                    "classes": classes.tolist(),
+                    "proba": np.round(proba, 6).tolist(),
+                }
         for rule in rules:
             scored[rule].append({"name": protocol["name"], "rows": rows[rule]})
     print(
@@ -157,6 +162,7 @@ def main(argv=None):
         merged = [
             {
                 "name": p["name"],
+                "description": p["description"],
                 "rows": [r for rule in rules for r in scored[rule][i]["rows"]],
             }
             for i, p in enumerate(run["protocols"])
@@ -166,6 +172,7 @@ def main(argv=None):
                 {
                     "protocols": merged,
                     "predictions": predictions,
+                    "probabilities": probabilities,
                     "transductive": run.get("transductive"),
                 }
             )

@@ -131,3 +131,17 @@ def test_the_ensemble_pipeline_fits_two_networks_per_layer_with_the_graph(table)
     np.testing.assert_allclose(proba.sum(axis=1), 1.0)
     with pytest.raises(ValueError, match="do not pass it"):
         make_gvg_pipeline(ensemble=True, hand_features=True)
+
+
+def test_fusion_of_the_default_and_of_the_paper_pipeline():
+    from sklearn_gvgplace import make_paper_pipeline
+
+    fuse = make_gvg_pipeline()[-1]
+    assert (fuse.fusion, fuse.use_completeness) == ("mean", False)
+    # Algorithm 2 comes with the paper's confidence c = p * q unless told.
+    fuse = make_gvg_pipeline(fusion="confidence_tree")[-1]
+    assert (fuse.fusion, fuse.use_completeness) == ("confidence_tree", True)
+    fuse = make_gvg_pipeline(fusion="mean", use_completeness=True)[-1]
+    assert (fuse.fusion, fuse.use_completeness) == ("mean", True)
+    fuse = make_paper_pipeline()[-1]
+    assert (fuse.fusion, fuse.use_completeness) == ("confidence_tree", True)
