@@ -241,14 +241,18 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         return value
 
     # ---------------------------------------------------------------- predict
-    def _layer_outputs(self, layered):
-        """Per layer: probabilities over ``classes_``, labels and confidences."""
+    def _layer_outputs(self, layered, levels=None):
+        """Per layer (all, or those of ``levels``): probabilities over
+        ``classes_``, labels and confidences."""
         outputs = []
         has_graph = any(layer.adjacency is not None for layer in layered.layers)
         proba_graph = has_graph and requests_graph(
             self.estimators_[0], "predict_proba", owner=type(self).__name__
         )
-        for est, layer in zip(self.estimators_, layered.layers):
+        if levels is None:
+            levels = range(len(self.estimators_))
+        for level in levels:
+            est, layer = self.estimators_[level], layered.layers[level]
             kwargs = {}
             if proba_graph and layer.adjacency is not None:
                 kwargs["graph"] = layer.adjacency
@@ -384,7 +388,8 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
             raise ValueError(
                 f"layer must be an integer in [0, {self.n_layers_}), got {layer!r}."
             )
-        full, _, _ = self._layer_outputs(layered)[layer]
+        # Only this layer's estimator predicts.
+        ((full, _, _),) = self._layer_outputs(layered, levels=[layer])
         return layered.spread_down(full, layer)
 
     def layer_confidences(self, X):
