@@ -254,6 +254,15 @@ class MultiLayerGVGTransformer(
         ``max_range``).
     p_hit, p_miss : float, default=0.7 and 0.4
         Inverse sensor model of the local grids.
+    fusion_radius : float or array-like of shape (n_layers - 1,), default=None
+        The layers' receptive field. With None (the paper), a node of layer
+        l+1 fuses the scans of its layer-l neighbours. With a radius in
+        metres, it also fuses every layer-l node within that distance along
+        the layer's graph, so that a layer sees further than its neighbours on
+        a densely sampled GVG (the real maps' nodes are 0.5-1 m apart); since
+        layer l+1 fuses layer l's already fused scans, the reach of layer l is
+        about the sum of the radii below it. One value per coarsening step, or
+        one for all.
     n_jobs : int, default=None
         Maps are independent: they run in parallel threads (the numba kernels
         release the GIL). ``None`` means 1, -1 all cores.
@@ -290,6 +299,11 @@ class MultiLayerGVGTransformer(
         "min_feature_distance": [Interval(Real, 0, None, closed="neither")],
         "p_hit": [Interval(Real, 0.5, 1, closed="neither")],
         "p_miss": [Interval(Real, 0, 0.5, closed="neither")],
+        "fusion_radius": [
+            Interval(Real, 0, None, closed="neither"),
+            "array-like",
+            None,
+        ],
         "n_jobs": [Integral, None],
     }
 
@@ -306,6 +320,7 @@ class MultiLayerGVGTransformer(
         min_feature_distance=1e-2,
         p_hit=P_HIT,
         p_miss=P_MISS,
+        fusion_radius=None,
         n_jobs=None,
     ):
         self.n_layers = n_layers
@@ -318,6 +333,7 @@ class MultiLayerGVGTransformer(
         self.min_feature_distance = min_feature_distance
         self.p_hit = p_hit
         self.p_miss = p_miss
+        self.fusion_radius = fusion_radius
         self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
@@ -345,6 +361,7 @@ class MultiLayerGVGTransformer(
         self : object
         """
         self._check_table(X)
+        self._fusion_radii()
         self.n_layers_ = self.n_layers
         return self
 
@@ -465,6 +482,22 @@ class MultiLayerGVGTransformer(
             if g.scans is None:
                 raise ValueError(f"map {g.name!r} has no scans.")
 
+    def _fusion_radii(self):
+        """The radius of each coarsening step (None: the neighbours only)."""
+        n_steps = self.n_layers - 1
+        if self.fusion_radius is None:
+            return [None] * n_steps
+        radii = np.asarray(self.fusion_radius, dtype=np.float64)
+        if radii.ndim == 0:
+            radii = np.full(n_steps, float(radii))
+        if radii.shape != (n_steps,) or not np.all(np.isfinite(radii) & (radii > 0)):
+            raise ValueError(
+                "fusion_radius must be a positive number or one positive finite "
+                f"radius per coarsening step ({n_steps} with n_layers="
+                f"{self.n_layers}), got {self.fusion_radius!r}."
+            )
+        return [float(r) for r in radii]
+
     def _virtual_angles(self):
         """Angles of the virtual beams, evenly over 360 degrees from 0."""
         return 2 * np.pi * np.arange(self.n_virtual_beams) / self.n_virtual_beams
@@ -485,12 +518,15 @@ class MultiLayerGVGTransformer(
         }
         levels = [level]
         virtual_angles = self._virtual_angles()
+        radii = self._fusion_radii()
         for depth in range(1, self.n_layers):
             below = levels[-1]
             n = below["positions"].shape[0]
             kept, parent, next_edges = coarsen_graph(n, below["edges"])
             below["parent"] = parent
-            indptr, indices = neighbor_lists(n, below["edges"])
+            indptr, indices = neighbor_lists(
+                n, below["edges"], positions=below["positions"], radius=radii[depth - 1]
+            )
             virtual = fuse_virtual_scans(
                 below["positions"],
                 below["ranges"],

@@ -264,3 +264,67 @@ def test_parallel_maps_equal_serial():
         np.testing.assert_array_equal(a.completeness, b.completeness)
         np.testing.assert_array_equal(a.node_index, b.node_index)
         assert (a.adjacency != b.adjacency).nnz == 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(graphs(max_nodes=20), st.floats(0.1, 3.0))
+def test_radius_neighbourhoods_are_bounded_shortest_paths(g, radius):
+    from scipy.sparse.csgraph import shortest_path
+
+    from sklearn_gvgplace.multilayer import neighbor_lists
+
+    n, edges, pos = g.n_nodes, g.edges, g.positions
+    indptr, indices = neighbor_lists(n, edges, positions=pos, radius=radius)
+    direct_ptr, direct = neighbor_lists(n, edges)
+    lengths = np.linalg.norm(pos[edges[:, 0]] - pos[edges[:, 1]], axis=1)
+    dense = np.zeros((n, n))
+    dense[edges[:, 0], edges[:, 1]] = lengths
+    geodesic = shortest_path(dense, directed=False)
+    for i in range(n):
+        got = indices[indptr[i] : indptr[i + 1]]
+        assert np.all(np.diff(got) > 0), "sorted, no duplicates"
+        within = set(np.flatnonzero(geodesic[i] <= radius).tolist()) - {i}
+        # The neighbours always, and exactly the nodes within the radius besides.
+        assert set(got.tolist()) == within | set(
+            direct[direct_ptr[i] : direct_ptr[i + 1]]
+        )
+
+
+def test_fusion_radius_widens_the_receptive_field():
+    from sklearn_gvgplace.datasets import make_office_building
+
+    X = NodeTable.from_graphs([make_office_building(scale=0.4, random_state=0)])
+    paper = MultiLayerGVGTransformer(n_layers=3).fit_transform(X)
+    # A radius shorter than every edge fuses the neighbours only: the paper's.
+    tiny = MultiLayerGVGTransformer(n_layers=3, fusion_radius=1e-3).fit_transform(X)
+    wide = MultiLayerGVGTransformer(n_layers=3, fusion_radius=[1.0, 3.0])
+    wide = wide.fit_transform(X)
+    for level in range(3):
+        np.testing.assert_array_equal(tiny.features(level), paper.features(level))
+        # The node sets and the confidence trees do not depend on the radius.
+        np.testing.assert_array_equal(
+            wide.layers[level].node_index, paper.layers[level].node_index
+        )
+    for level in (1, 2):
+        # More scans in each local grid: more of every virtual scan hits.
+        assert wide.completeness(level).mean() > paper.completeness(level).mean()
+        assert np.all(np.isfinite(wide.features(level)))
+
+
+@pytest.mark.parametrize(
+    "radius, match",
+    [
+        ([1.0], "one positive finite radius per coarsening step"),
+        ([1.0, -2.0], "positive"),
+        ([1.0, np.inf], "finite"),
+        ([[1.0, 2.0]], "per coarsening step"),
+    ],
+)
+def test_fusion_radius_is_validated(radius, match):
+    g = PlaceGraph([[0, 0]], [], scans=np.ones((1, 180)))
+    with pytest.raises(ValueError, match=match):
+        MultiLayerGVGTransformer(n_layers=3, fusion_radius=radius).fit(
+            NodeTable.from_graphs([g])
+        )
+    with pytest.raises(ValueError, match="fusion_radius"):
+        MultiLayerGVGTransformer(fusion_radius=0.0).fit(NodeTable.from_graphs([g]))
