@@ -40,9 +40,11 @@ class Layer:
         Node positions in metres.
     edges : ndarray of shape (n_edges, 2)
         The layer's edges.
-    ranges, angles : ndarray of shape (n_nodes, n_beams)
+    ranges, angles : ndarray of shape (n_nodes, n_beams), float32
         The scans r the next layer is built from (``inf`` = no return) and
-        their absolute beam angles.
+        their absolute beam angles (above layer 1, one row shared by every
+        node, as a broadcast view). The transform computes in float64 and
+        stores them in float32, so the layers take half the memory.
     """
 
     features: np.ndarray
@@ -190,14 +192,47 @@ def graph_weights(
     0.6667 0.6667 0.0
     """
     edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    s = _edge_weights(
+        edges,
+        positions,
+        features,
+        alpha=alpha,
+        beta=beta,
+        feature_scale=feature_scale,
+        min_distance=min_distance,
+        min_feature_distance=min_feature_distance,
+    )
+    return symmetric_csr(n_nodes, edges[:, 0], edges[:, 1], s)
+
+
+#: Edges per block of eq. 7's feature differences, so the temporaries stay
+#: small on a big map.
+_EDGE_BLOCK = 8192
+
+
+def _edge_weights(
+    edges,
+    positions,
+    features,
+    *,
+    alpha,
+    beta,
+    feature_scale,
+    min_distance,
+    min_feature_distance,
+):
+    """The s_ij of eq. 7, one per edge (float64)."""
     i, j = edges[:, 0], edges[:, 1]
     d = np.linalg.norm(positions[i] - positions[j], axis=1)
-    x = np.asarray(features, dtype=np.float64) / feature_scale
-    dx = np.einsum("ij,ij->i", x[i] - x[j], x[i] - x[j])
-    s = alpha / np.maximum(d, min_distance) + beta / np.maximum(
+    dx = np.empty(edges.shape[0])
+    for start in range(0, edges.shape[0], _EDGE_BLOCK):
+        block = slice(start, start + _EDGE_BLOCK)
+        x_i = np.asarray(features[i[block]], dtype=np.float64) / feature_scale
+        x_j = np.asarray(features[j[block]], dtype=np.float64) / feature_scale
+        dx[block] = np.einsum("ij,ij->i", x_i - x_j, x_i - x_j)
+    return alpha / np.maximum(d, min_distance) + beta / np.maximum(
         dx, min_feature_distance
     )
-    return symmetric_csr(n_nodes, i, j, s)
 
 
 def _interpolate_circular(virtual, max_range):
@@ -421,17 +456,26 @@ class MultiLayerGVGTransformer(
             # big map the per-map arrays and the joined ones are never all
             # held at once.
             fields = {}
-            for key in ("features", "completeness", "positions", "ranges", "angles"):
+            for key in (
+                "features",
+                "completeness",
+                "positions",
+                "ranges",
+                "angles",
+                "weights",
+            ):
                 blocks = [p.pop(key) for p in parts]
                 if key == "angles" and level > 0:
                     # Every node above layer 1 has the same beam angles: one
-                    # row as a view costs nothing, not 8 bytes a beam and node.
+                    # row as a view costs nothing, not 4 bytes a beam and node.
                     blocks = np.broadcast_to(
-                        self._virtual_angles(), fields["ranges"].shape
+                        self._virtual_angles().astype(np.float32),
+                        fields["ranges"].shape,
                     )
                 else:
                     blocks = np.concatenate(blocks)
                 fields[key] = blocks
+            weights = fields.pop("weights")
             order = slice(None)
             if level == 0:
                 # Put layer 0 in row order; the next layer's parents follow.
@@ -443,21 +487,10 @@ class MultiLayerGVGTransformer(
             for key in fields:
                 fields[key] = fields[key][order]
             n = fields["features"].shape[0]
-            adjacency = graph_weights(
-                n,
-                edges,
-                fields["positions"],
-                fields["features"],
-                alpha=self.alpha,
-                beta=self.beta,
-                feature_scale=self.max_range,
-                min_distance=self.min_distance,
-                min_feature_distance=self.min_feature_distance,
-            )
             layers.append(
                 Layer(
-                    features=fields["features"].astype(np.float32),
-                    adjacency=adjacency,
+                    features=fields["features"],
+                    adjacency=symmetric_csr(n, edges[:, 0], edges[:, 1], weights),
                     completeness=fields["completeness"],
                     node_index=node_index.astype(np.int64),
                     parent=parent,
@@ -517,7 +550,6 @@ class MultiLayerGVGTransformer(
             "angles": angles,
         }
         levels = [level]
-        virtual_angles = self._virtual_angles()
         radii = self._fusion_radii()
         for depth in range(1, self.n_layers):
             below = levels[-1]
@@ -552,7 +584,26 @@ class MultiLayerGVGTransformer(
                     "features": _interpolate_circular(virtual, max_range),
                     "completeness": hits.sum(axis=1) / self.n_virtual_beams,
                     "ranges": virtual,
-                    "angles": np.broadcast_to(virtual_angles, virtual.shape),
+                    # The virtual beams' angles, the same for every node.
+                    "angles": self._virtual_angles(),
                 }
             )
+            self._store_level(below)
+        self._store_level(levels[-1])
         return levels
+
+    def _store_level(self, level):
+        """Once the next layer is fused from it: eq. 7's weights from the
+        float64 features, then float32 arrays (half the memory per node)."""
+        level["weights"] = _edge_weights(
+            level["edges"],
+            level["positions"],
+            level["features"],
+            alpha=self.alpha,
+            beta=self.beta,
+            feature_scale=self.max_range,
+            min_distance=self.min_distance,
+            min_feature_distance=self.min_feature_distance,
+        )
+        for key in ("features", "ranges", "angles"):
+            level[key] = level[key].astype(np.float32)

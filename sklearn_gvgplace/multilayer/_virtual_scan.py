@@ -44,6 +44,8 @@ def _fuse_nodes(
     a larger grid would only cost time. One buffer serves all nodes.
     """
     n_beams = ranges.shape[1]
+    # One row of angles for all nodes (virtual scans), or one per node.
+    shared_angles = 1 if angles.shape[0] == 1 else 0
     beam = (max_range, resolution, free_on_no_return)
     model = (l_occ, l_free, l_min, l_max)
     n_virtual = virtual_angles.shape[0]
@@ -68,11 +70,12 @@ def _fuse_nodes(
             xmax = max(xmax, px)
             ymin = min(ymin, py)
             ymax = max(ymax, py)
+            angle_row = j if shared_angles == 0 else 0
             for b in range(n_beams):
                 r = ranges[j, b]
                 if r <= max_range:
-                    ex = px + r * math.cos(angles[j, b])
-                    ey = py + r * math.sin(angles[j, b])
+                    ex = px + r * math.cos(angles[angle_row, b])
+                    ey = py + r * math.sin(angles[angle_row, b])
                     xmin = min(xmin, ex)
                     xmax = max(xmax, ex)
                     ymin = min(ymin, ey)
@@ -89,7 +92,8 @@ def _fuse_nodes(
             j = i if k == indptr[i + 1] else indices[k]
             su = (positions[j, 0] - xmin) / resolution
             sv = (positions[j, 1] - ymin) / resolution
-            _insert_scan(grid, su, sv, ranges[j], angles[j], beam, model)
+            a = angles[j] if shared_angles == 0 else angles[0]
+            _insert_scan(grid, su, sv, ranges[j], a, beam, model)
         su = (cx - xmin) / resolution
         sv = (cy - ymin) / resolution
         for b in range(n_virtual):
@@ -128,8 +132,8 @@ def fuse_virtual_scans(
     ranges : ndarray of shape (n, k)
         Ranges of the layer's scans; ``inf`` (or beyond ``max_range``) for a beam
         without return.
-    angles : ndarray of shape (n, k)
-        Absolute beam angles in radians.
+    angles : ndarray of shape (n, k) or (k,)
+        Absolute beam angles in radians, per node or the same for all.
     centers : ndarray of shape (m,)
         Nodes to compute a virtual scan for.
     indptr, indices : ndarray
@@ -155,7 +159,14 @@ def fuse_virtual_scans(
     """
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     ranges = np.ascontiguousarray(ranges, dtype=np.float64)
-    angles = np.ascontiguousarray(np.broadcast_to(angles, ranges.shape), np.float64)
+    angles = np.asarray(angles, dtype=np.float64)
+    if angles.ndim == 1 or angles.strides[0] == 0:
+        # The same angles for every node: one row serves all (kept apart by
+        # the kernel), not a copy per node.
+        angles = np.broadcast_to(np.atleast_2d(angles)[:1], (1, ranges.shape[1]))
+    else:
+        angles = np.broadcast_to(angles, ranges.shape)
+    angles = np.ascontiguousarray(angles, dtype=np.float64)
     centers = np.ascontiguousarray(centers, dtype=np.int64)
     virtual_angles = 2.0 * np.pi * np.arange(n_virtual_beams) / n_virtual_beams
     out = np.empty((centers.size, n_virtual_beams), dtype=np.float64)

@@ -90,9 +90,10 @@ def _fixed_layer(R, max_range, sort=True):
     return F
 
 
-# Rows per forward pass at prediction: 16384 rows of 360 beams need ~100 MB of
-# fixed-layer features, whatever the number of rows.
-_PREDICT_CHUNK = 16384
+# Rows per forward pass at prediction. A row of 360 beams takes ~24 KB of
+# temporaries (fixed layer, hand features): 4096 rows ~100 MB, whatever the
+# number of rows, and still large enough that the matrix products dominate.
+_PREDICT_CHUNK = 4096
 
 
 class GraphRegularizedSAEClassifier(
@@ -616,8 +617,14 @@ class GraphRegularizedSAEClassifier(
         rows come (a campus map, a million nodes).
         """
         check_is_fitted(self)
+        # float32 ranges (the layers' features) stay float32 until each chunk:
+        # a float64 copy of the whole input would double its memory.
         X = validate_data(
-            self, X, dtype=np.float64, ensure_all_finite=False, reset=False
+            self,
+            X,
+            dtype=[np.float64, np.float32],
+            ensure_all_finite=False,
+            reset=False,
         )
         R = check_ranges(X, max_range=None)
         proba = np.empty((R.shape[0], len(self.classes_)))
@@ -625,7 +632,7 @@ class GraphRegularizedSAEClassifier(
         with _torch_threads(self.torch_num_threads):
             for start in range(0, R.shape[0], _PREDICT_CHUNK):
                 rows = slice(start, start + _PREDICT_CHUNK)
-                chunk = np.minimum(R[rows], self.max_range)
+                chunk = np.minimum(R[rows].astype(np.float64), self.max_range)
                 F = self._input_layer(chunk)
                 proba[rows], h[rows] = self._forward(F)
         return proba, h

@@ -328,3 +328,39 @@ def test_fusion_radius_is_validated(radius, match):
         )
     with pytest.raises(ValueError, match="fusion_radius"):
         MultiLayerGVGTransformer(fusion_radius=0.0).fit(NodeTable.from_graphs([g]))
+
+
+def test_shared_angles_equal_per_node_angles_and_layers_are_float32():
+    from sklearn_gvgplace.datasets import make_office_building
+    from sklearn_gvgplace.multilayer import fuse_virtual_scans, neighbor_lists
+
+    g = make_office_building(scale=0.4, random_state=1)
+    layered = MultiLayerGVGTransformer(n_layers=2).fit_transform(
+        NodeTable.from_graphs([g])
+    )
+    top = layered.layers[1]
+    ranges = top.ranges.astype(np.float64)
+    angles = 2 * np.pi * np.arange(360) / 360
+    indptr, indices = neighbor_lists(top.n_nodes, top.edges)
+    kwargs = dict(free_on_no_return=False, n_virtual_beams=90)
+    centers = np.arange(top.n_nodes)
+    shared = fuse_virtual_scans(
+        top.positions, ranges, angles, centers, indptr, indices, **kwargs
+    )
+    per_node = fuse_virtual_scans(
+        top.positions,
+        ranges,
+        np.tile(angles, (top.n_nodes, 1)),
+        centers,
+        indptr,
+        indices,
+        **kwargs,
+    )
+    np.testing.assert_array_equal(shared, per_node)
+    for layer in layered.layers:
+        # Stored in float32 (half the memory); the weights come from float64.
+        assert layer.features.dtype == layer.ranges.dtype == np.float32
+        assert layer.angles.dtype == np.float32
+        assert layer.adjacency.dtype == np.float64
+    # Above layer 1, one row of angles is shared by every node.
+    assert top.angles.strides[0] == 0
