@@ -60,8 +60,7 @@ def main(argv=None):
         )
         q = " / ".join(f"{layered.completeness(lv).mean():.3f}" for lv in range(3))
         share = " / ".join(
-            f"{100 * layered.layers[lv].n_nodes / bottom.n_nodes:.1f}"
-            for lv in (1, 2)
+            f"{100 * layered.layers[lv].n_nodes / bottom.n_nodes:.1f}" for lv in (1, 2)
         )
         print(
             f"| {radius} | {best:.1f} | {best / reference:.2f} "
