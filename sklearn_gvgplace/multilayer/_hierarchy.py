@@ -50,7 +50,6 @@ def neighbor_lists(n_nodes, edges, *, positions=None, radius=None):
     adj = symmetric_csr(n_nodes, edges[:, 0], edges[:, 1])
     if radius is not None and n_nodes:
         positions = np.asarray(positions, dtype=np.float64)
-        adj.sort_indices()
         rows = np.repeat(np.arange(n_nodes), np.diff(adj.indptr))
         lengths = np.linalg.norm(positions[rows] - positions[adj.indices], axis=1)
         within = _within_geodesic_radius(

@@ -45,7 +45,7 @@ def _fuse_nodes(
     """
     n_beams = ranges.shape[1]
     # One row of angles for all nodes (virtual scans), or one per node.
-    shared_angles = 1 if angles.shape[0] == 1 else 0
+    shared_angles = angles.shape[0] == 1
     beam = (max_range, resolution, free_on_no_return)
     model = (l_occ, l_free, l_min, l_max)
     n_virtual = virtual_angles.shape[0]
@@ -70,7 +70,7 @@ def _fuse_nodes(
             xmax = max(xmax, px)
             ymin = min(ymin, py)
             ymax = max(ymax, py)
-            angle_row = j if shared_angles == 0 else 0
+            angle_row = 0 if shared_angles else j
             for b in range(n_beams):
                 r = ranges[j, b]
                 if r <= max_range:
@@ -92,8 +92,8 @@ def _fuse_nodes(
             j = i if k == indptr[i + 1] else indices[k]
             su = (positions[j, 0] - xmin) / resolution
             sv = (positions[j, 1] - ymin) / resolution
-            a = angles[j] if shared_angles == 0 else angles[0]
-            _insert_scan(grid, su, sv, ranges[j], a, beam, model)
+            angle_row = 0 if shared_angles else j
+            _insert_scan(grid, su, sv, ranges[j], angles[angle_row], beam, model)
         su = (cx - xmin) / resolution
         sv = (cy - ymin) / resolution
         for b in range(n_virtual):

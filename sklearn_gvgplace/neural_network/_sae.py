@@ -632,7 +632,7 @@ class GraphRegularizedSAEClassifier(
         with _torch_threads(self.torch_num_threads):
             for start in range(0, R.shape[0], _PREDICT_CHUNK):
                 rows = slice(start, start + _PREDICT_CHUNK)
-                chunk = np.minimum(R[rows].astype(np.float64), self.max_range)
+                chunk = np.minimum(R[rows], self.max_range, dtype=np.float64)
                 F = self._input_layer(chunk)
                 proba[rows], h[rows] = self._forward(F)
         return proba, h
