@@ -201,13 +201,19 @@ class GraphRegularizedSAEClassifier(
     random_state : int, RandomState instance or None, default=None
         Seeds the weight initialisation and the mini-batch shuffling. A fixed
         value gives identical predictions on CPU, across processes, for the
-        same number of torch threads.
+        same ``torch_num_threads``.
     device : str or torch.device, default="cpu"
         Torch device used for training and prediction.
-    torch_num_threads : int or None, default=None
-        If given, torch's process-global intra-op thread count is set to it
-        during fit, predict and transform and restored afterwards; None
-        leaves torch's setting alone.
+    torch_num_threads : int or None, default=1
+        Torch's process-global intra-op thread count during fit, predict and
+        transform, restored afterwards. The sums inside torch's kernels
+        depend on the thread count, and a fit's last bits, then its local
+        optimum, with them: with a fixed count a seeded fit gives the same
+        network in a serial run, in a joblib worker (which runs one thread)
+        and on any number of cores. None leaves torch's setting alone
+        (all cores unless ``OMP_NUM_THREADS`` says otherwise): possibly
+        faster on a big machine for one large fit, but the result then
+        depends on the machine and on ``n_jobs``.
     verbose : int, default=0
         Verbosity of the skorch training loops (an epoch table per stage).
     class_weight : dict, "balanced" or None, default=None
@@ -330,7 +336,7 @@ class GraphRegularizedSAEClassifier(
         batch_sampling="neighborhood",
         random_state=None,
         device="cpu",
-        torch_num_threads=None,
+        torch_num_threads=1,
         verbose=0,
         class_weight=None,
     ):

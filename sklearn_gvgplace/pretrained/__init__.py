@@ -4,8 +4,10 @@
 buildings and on every labelled real map the package is tested on; the file
 ships inside the package, saved without pickle. ``python -m
 sklearn_gvgplace.pretrained build --data-dir PATH`` rebuilds it: two builds by
-the same version are the same file bit for bit (the shipped one was built by
-0.1.0, whose virtual scans clamped differently; see the changelog).
+the same version in the same environment are the same file bit for bit (the
+shipped one was built by 0.1.0, whose virtual scans clamped differently; see
+the changelog). Other package versions or another CPU change the last bits
+of the inputs, and the fits amplify them into other networks.
 """
 
 from ._model import (

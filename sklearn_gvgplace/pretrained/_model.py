@@ -71,7 +71,9 @@ def build_pretrained(
     with its defaults, fitted on the synthetic buildings of
     :func:`~sklearn_gvgplace.experiments.make_synthetic_training_set` and every
     labelled real map of ``data_dir`` (:func:`pretrained_training_maps`), with
-    one torch thread so that two builds give the same file bit for bit.
+    one torch thread so that two builds in the same environment give the
+    same file bit for bit (another environment gives other networks: the
+    fits amplify differences in the last bits of their inputs).
 
     Parameters
     ----------
@@ -98,8 +100,6 @@ def build_pretrained(
     report : dict
         What it was trained on, its parameters and the fit time.
     """
-    import torch
-
     from .. import NodeTable, __version__, make_gvg_pipeline
     from ..experiments import make_synthetic_training_set
     from ..persistence import save_model
@@ -113,15 +113,12 @@ def build_pretrained(
     )
     graphs = synthetic + real
     X = NodeTable.from_graphs(graphs)
+    # The networks train on one torch thread (their default): the same
+    # weights on any machine.
     model = make_gvg_pipeline(random_state=random_state)
-    previous = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        if progress:
-            print(f"fitting on {len(graphs)} maps, {len(X)} nodes ...", flush=True)
-        model.fit(X, X.labels)
-    finally:
-        torch.set_num_threads(previous)
+    if progress:
+        print(f"fitting on {len(graphs)} maps, {len(X)} nodes ...", flush=True)
+    model.fit(X, X.labels)
     fit_time = time.perf_counter() - start
     _zero_durations(model)
     report = {

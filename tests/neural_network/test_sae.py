@@ -263,6 +263,27 @@ def test_torch_threads_set_and_restored(monkeypatch, fitted):
     assert torch.get_num_threads() == before
 
 
+def test_default_fit_does_not_depend_on_torch_threads():
+    # torch's kernels sum in an order that depends on its thread count, and
+    # a fit's local optimum follows; the default pins one thread, so a serial
+    # run, a joblib worker (one thread) and a many-core machine agree.
+    rng = np.random.RandomState(0)
+    X = rng.uniform(0, 10, (800, 90))
+    y = np.arange(800) % 3
+    params = {k: v for k, v in FAST.items() if k != "torch_num_threads"}
+    params["hidden_layer_sizes"] = (32, 16)
+    before = torch.get_num_threads()
+    probas = []
+    try:
+        for n_threads in (1, 2):
+            torch.set_num_threads(n_threads)
+            clf = GraphRegularizedSAEClassifier(**params).fit(X, y)
+            probas.append(clf.predict_proba(X))
+    finally:
+        torch.set_num_threads(before)
+    np.testing.assert_array_equal(probas[0], probas[1])
+
+
 @pytest.mark.parametrize("batch_size", [None, 8])
 def test_torch_global_rng_untouched(batch_size):
     # All randomness comes from random_state, none from torch's global RNG.
