@@ -13,6 +13,7 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -41,6 +42,19 @@ def main(argv=None):
     parser.add_argument("--scale", type=float, default=1.0)
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
+    parser.add_argument(
+        "--real-weight",
+        type=float,
+        default=1.0,
+        help="weight of the labelled real maps' nodes against the synthetic ones' "
+        "(sample_weight; default 1: no weights)",
+    )
+    parser.add_argument(
+        "--unlabel-real",
+        action="store_true",
+        help="the real training maps take part without their labels (ablation: "
+        "what the labels of the other real buildings are worth)",
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--n-jobs", type=int, default=None, help="parallel fits")
@@ -73,14 +87,22 @@ def main(argv=None):
         calibrate_cv=args.calibrate,
     )
     print(f"estimators: {estimators}", file=sys.stderr)
+    protocols = make_protocols(maps, protocols=args.protocols)
+    if args.unlabel_real:
+        for protocol in protocols:
+            protocol.folds = [
+                replace(f, train=[], unlabelled=[*f.unlabelled, *f.train])
+                for f in protocol.folds
+            ]
     results = run_protocols(
         estimators,
-        make_protocols(maps, protocols=args.protocols),
+        protocols,
         maps,
         synthetic=synthetic,
         transductive=not args.inductive,
         progress=True,
         n_jobs=args.n_jobs,
+        real_map_weight=args.real_weight,
     )
     print(format_protocol_tables(results))
     for name in estimators:

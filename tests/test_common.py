@@ -80,6 +80,12 @@ EXPECTED_FAILED_CHECKS = {
             "(the positive_only tag is not read by this check); class_weight is "
             "tested on ranges in tests/neural_network/test_sae.py"
         ),
+        "check_sample_weight_equivalence_on_dense_data": (
+            "sample_weight weighs the label term only: pretraining, the graph "
+            "term and the hand features' quantiles see every row once, so a row "
+            "of weight 2 is not the row repeated (tested on the loss in "
+            "tests/neural_network/test_graph_loss.py)"
+        ),
     },
     GraphCRFClassifier: {
         "check_classifiers_classes": SEMI_SUPERVISED,

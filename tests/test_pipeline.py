@@ -133,6 +133,35 @@ def test_the_ensemble_pipeline_fits_two_networks_per_layer_with_the_graph(table)
         make_gvg_pipeline(ensemble=True, hand_features=True)
 
 
+def test_sample_weight_reaches_every_network_of_every_layer(table, monkeypatch):
+    # Per-node weights given to the pipeline's fuser reach each layer's two
+    # networks, at the layer's own nodes; equal weights change nothing.
+    from sklearn_gvgplace import GraphRegularizedSAEClassifier
+
+    seen = []
+    fit = GraphRegularizedSAEClassifier.fit
+
+    def spy(self, X, y, graph=None, sample_weight=None):
+        seen.append(None if sample_weight is None else np.asarray(sample_weight))
+        return fit(self, X, y, graph=graph, sample_weight=sample_weight)
+
+    monkeypatch.setattr(GraphRegularizedSAEClassifier, "fit", spy)
+    pipe = make_gvg_pipeline(n_layers=2, random_state=0, **FAST)
+    plain = pipe.fit(table, table.labels).predict_proba(table)
+    assert seen == [None] * 4
+    seen.clear()
+    weights = np.where(table.map_ids == 0, 0.25, 1.0)
+    weighted = pipe.fit(table, table.labels, fuse__sample_weight=weights)
+    layered = weighted[:-1].transform(table)
+    expected = [weights[layer.node_index] for layer in layered.layers]
+    assert len(seen) == 4
+    for got, want in zip(seen, [expected[0], expected[0], expected[1], expected[1]]):
+        np.testing.assert_array_equal(got, want)
+    assert not np.allclose(weighted.predict_proba(table), plain)
+    same = pipe.fit(table, table.labels, fuse__sample_weight=np.full(len(table), 2.0))
+    np.testing.assert_array_equal(same.predict_proba(table), plain)
+
+
 def test_fusion_of_the_default_and_of_the_paper_pipeline():
     from sklearn_gvgplace import make_paper_pipeline
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
+from sklearn import config_context
 from sklearn.base import clone
 from sklearn.metrics import confusion_matrix
 
@@ -286,24 +287,41 @@ def _fold_table(fold, maps, synthetic, transductive):
     return X, tests
 
 
-def _protocol_jobs(protocol, estimators, maps, synthetic, transductive):
+def _real_map_weights(fold, X, real_map_weight):
+    """Per-row weights: ``real_map_weight`` on the labelled real maps (the
+    first ``len(fold.train)`` maps of the table), 1 elsewhere; None for 1."""
+    if real_map_weight == 1:
+        return None
+    return np.where(X.map_ids < len(fold.train), float(real_map_weight), 1.0)
+
+
+def _protocol_jobs(
+    protocol, estimators, maps, synthetic, transductive, real_map_weight=1.0
+):
     """One task per fold and estimator; a fold's table is built once, when
     its first task is dispatched."""
     for fold in protocol.folds:
         X, tests = _fold_table(fold, maps, synthetic, transductive)
+        weights = _real_map_weights(fold, X, real_map_weight)
         for estimator in estimators.values():
-            yield estimator, X, tests
+            yield estimator, X, tests, weights
 
 
-def _fit_predict(estimator, X, tests):
+def _fit_predict(estimator, X, tests, sample_weight=None):
     """Fit a clone on a fold; its fit time, training labels, predictions and
     fitted temperature (None unless the model is calibrated).
 
     ``tests`` maps each test map to its rows of ``X`` (transductive) or to
     the map itself; the predictions are ``_predictions`` per test map.
+    ``sample_weight`` (per row of ``X``) reaches, through metadata routing,
+    the steps that request it.
     """
     start = time.perf_counter()
-    model = clone(estimator).fit(X, X.labels)
+    if sample_weight is None:
+        model = clone(estimator).fit(X, X.labels)
+    else:
+        with config_context(enable_metadata_routing=True):
+            model = clone(estimator).fit(X, X.labels, sample_weight=sample_weight)
     fit_time = time.perf_counter() - start
     temperature = getattr(model, "temperature_", None)
     found = {}
@@ -333,6 +351,7 @@ def run_protocols(
     transductive=True,
     progress=False,
     n_jobs=None,
+    real_map_weight=1.0,
 ):
     """Fit and score estimators on cross-building protocols.
 
@@ -364,6 +383,13 @@ def run_protocols(
         Fits (one per fold and estimator) in parallel, through joblib (so on
         a Dask or Ray cluster under ``joblib.parallel_config``). None means 1.
         The results do not depend on it.
+    real_map_weight : float, default=1.0
+        Weight of the labelled real maps' nodes against the synthetic
+        buildings' (weight 1) in the estimators' label loss, given as
+        ``sample_weight`` through metadata routing (the estimators must
+        request it, as the package's networks do); 1 passes no weights.
+        An ablation of how much the other real buildings' labels should
+        count.
 
     Returns
     -------
@@ -394,7 +420,9 @@ def run_protocols(
     jobs = (
         job
         for protocol in protocols
-        for job in _protocol_jobs(protocol, estimators, maps, synthetic, transductive)
+        for job in _protocol_jobs(
+            protocol, estimators, maps, synthetic, transductive, real_map_weight
+        )
     )
     fits = parallel_starmap(_fit_predict, jobs, n_jobs=n_jobs, return_as="generator")
     for protocol in protocols:

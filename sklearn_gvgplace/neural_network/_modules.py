@@ -223,10 +223,16 @@ class FineTuneLoss(nn.Module):
         # mean over the labelled rows, as torch's cross_entropy computes it.
         self.class_weight = class_weight
         self.graph = None
+        self.sample_weight = None
         self.last_parts = None
 
     def set_graph(self, graph):
         self.graph = graph
+
+    def set_sample_weight(self, sample_weight):
+        """Per-row weights of the cross-entropy (a tensor over all rows, or
+        None: all 1), attached like the graph, outside skorch's fit_params."""
+        self.sample_weight = sample_weight
 
     def forward(self, y_pred, y_true):
         logits, h = y_pred
@@ -241,9 +247,25 @@ class FineTuneLoss(nn.Module):
                 weight = torch.as_tensor(
                     weight, dtype=logits.dtype, device=logits.device
                 )
-            label_loss = nn.functional.cross_entropy(
-                logits[labelled], target[labelled], weight=weight
-            )
+            if self.sample_weight is None:
+                label_loss = nn.functional.cross_entropy(
+                    logits[labelled], target[labelled], weight=weight
+                )
+            else:
+                # The weighted mean torch's cross_entropy takes with class
+                # weights, with each row's weight as a further factor.
+                row_weight = self.sample_weight[index[labelled]].to(logits.dtype)
+                if weight is not None:
+                    row_weight = row_weight * weight[target[labelled]]
+                loss = nn.functional.cross_entropy(
+                    logits[labelled], target[labelled], reduction="none"
+                )
+                total = row_weight.sum()
+                label_loss = (
+                    (row_weight * loss).sum() / total
+                    if bool(total > 0)
+                    else logits.sum() * 0.0
+                )
         else:
             label_loss = logits.sum() * 0.0
         graph_loss = h.sum() * 0.0

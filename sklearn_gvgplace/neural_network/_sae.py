@@ -15,7 +15,11 @@ from sklearn.base import (
 from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.multiclass import check_classification_targets
-from sklearn.utils.validation import check_is_fitted, validate_data
+from sklearn.utils.validation import (
+    _check_sample_weight,
+    check_is_fitted,
+    validate_data,
+)
 from torch.utils.data import DataLoader
 
 from ..utils import check_graph, check_ranges, unlabeled_mask
@@ -296,8 +300,9 @@ class GraphRegularizedSAEClassifier(
     """
 
     # The graph is what this estimator is for: meta-estimators (the fuser, a
-    # Pipeline under metadata routing) hand it over unless told otherwise.
-    __metadata_request__fit = {"graph": True}
+    # Pipeline under metadata routing) hand it over unless told otherwise;
+    # so too sample_weight, which make_gvg_pipeline's users give per node.
+    __metadata_request__fit = {"graph": True, "sample_weight": True}
 
     _parameter_constraints: dict = {
         "hidden_layer_sizes": ["array-like"],
@@ -446,6 +451,25 @@ class GraphRegularizedSAEClassifier(
             return compute_class_weight("balanced", classes=index, y=targets).tolist()
         return [float(self.class_weight.get(c, 1.0)) for c in self.classes_.tolist()]
 
+    @staticmethod
+    def _row_weights(sample_weight, X, labelled):
+        """Validated ``sample_weight``, or None when it weighs every labelled
+        row alike (then the fit is the unweighted one, bit for bit)."""
+        if sample_weight is None:
+            return None
+        weights = _check_sample_weight(
+            sample_weight, X, dtype=np.float64, ensure_non_negative=True
+        )
+        on_labelled = weights[labelled]
+        if not (on_labelled > 0).any():
+            raise ValueError(
+                "sample_weight is 0 on every labelled row: no row would count in "
+                "the label term."
+            )
+        if np.ptp(on_labelled) == 0:
+            return None
+        return weights
+
     def _fit_hand_features(self, R, rng):
         """LaserScanFeatures then per-feature quantiles, fitted on all rows."""
         from sklearn.pipeline import Pipeline
@@ -480,7 +504,7 @@ class GraphRegularizedSAEClassifier(
         return RowDataset(X, targets)
 
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y, graph=None):
+    def fit(self, X, y, graph=None, sample_weight=None):
         """Pretrain on all rows, then fine-tune on the labelled ones and the graph.
 
         Parameters
@@ -495,6 +519,14 @@ class GraphRegularizedSAEClassifier(
                 (n_samples, n_samples), default=None
             Non-negative weights ``s_ij`` between rows (e.g. eq. 7 on the
             GVG's edges), aligned with X. None switches the graph term off.
+        sample_weight : array-like of shape (n_samples,), default=None
+            Non-negative weight of each labelled row in ``J_label``, the
+            weighted mean of the cross-entropy (times ``class_weight``): a
+            row of weight 2 counts as two. Unlabelled rows' weights are not
+            used; pretraining and the graph term see every row once. Weights
+            equal on every labelled row change nothing (None: all 1). To
+            give a map, or the synthetic buildings, less say than the rest,
+            weigh its rows down.
 
         Returns
         -------
@@ -519,6 +551,7 @@ class GraphRegularizedSAEClassifier(
             )
         check_classification_targets(y[labelled])
         self.classes_, targets = np.unique(y[labelled], return_inverse=True)
+        row_weight = self._row_weights(sample_weight, X, labelled)
         target_idx = np.full(n_samples, -1, dtype=np.int64)
         target_idx[labelled] = targets
 
@@ -580,6 +613,10 @@ class GraphRegularizedSAEClassifier(
             )
             net.initialize()
             net.criterion_.set_graph(edges)
+            if row_weight is not None:
+                net.criterion_.set_sample_weight(
+                    torch.as_tensor(row_weight, dtype=torch.float32, device=device)
+                )
             targets_t = torch.as_tensor(target_idx, device=device)
             net.partial_fit(RowDataset(F32, targets_t))
             del F32, H
@@ -592,6 +629,7 @@ class GraphRegularizedSAEClassifier(
             # Keep no training data or optimiser state in the fitted net, and
             # evaluate in float64 (batch-independent predictions).
             net.criterion_.set_graph(None)
+            net.criterion_.set_sample_weight(None)
             if "iterator_train__graph" in vars(net):
                 # Not through set_params: skorch refuses iterator arguments.
                 vars(net)["iterator_train__graph"] = None

@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from PIL import Image
+from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import Pipeline, make_pipeline
 from sklearn.preprocessing import StandardScaler
@@ -209,6 +210,56 @@ def test_run_protocols_on_tiny_maps():
         assert drop == [
             {k: v for k, v in r.items() if k != "fit_time"} for r in b["rows"]
         ]
+
+
+class _WeightSpy(ClassifierMixin, BaseEstimator):
+    """Logistic regression on the labelled rows that records its weights."""
+
+    __metadata_request__fit = {"sample_weight": True}
+    seen = []
+
+    def fit(self, X, y, sample_weight=None):
+        type(self).seen.append(None if sample_weight is None else sample_weight)
+        keep = np.asarray(y) != -1
+        self.model_ = make_pipeline(StandardScaler(), LogisticRegression(max_iter=500))
+        self.model_.fit(X[keep], y[keep])
+        self.classes_ = self.model_.classes_
+        return self
+
+    def predict_proba(self, X):
+        return self.model_.predict_proba(X)
+
+    def predict(self, X):
+        return self.model_.predict(X)
+
+
+def test_run_protocols_weighs_the_labelled_real_maps():
+    a = make_office_building("corridor", scale=0.3, random_state=0, name="A")
+    b = make_office_building("loop", scale=0.3, random_state=1, name="B")
+    syn = make_office_building("T", scale=0.3, random_state=2, name="S")
+    from sklearn_gvgplace.experiments import Fold, Protocol
+
+    protocols = [Protocol("ab", "A to B", [Fold(["A"], ["B"], "paper")])]
+    estimator = Pipeline(
+        [
+            ("gvg", MultiLayerGVGTransformer(n_layers=1)),
+            ("fuse", ConfidenceTreeFuser(_WeightSpy())),
+        ]
+    )
+    maps = {"A": a, "B": b}
+    _WeightSpy.seen.clear()
+    run_protocols({"spy": estimator}, protocols, maps, synthetic=[syn])
+    assert _WeightSpy.seen == [None]
+    _WeightSpy.seen.clear()
+    run_protocols(
+        {"spy": estimator}, protocols, maps, synthetic=[syn], real_map_weight=0.25
+    )
+    (weights,) = _WeightSpy.seen
+    # The table holds A (labelled), then the synthetic building, then B.
+    n_a, n_s = a.n_nodes, syn.n_nodes
+    assert weights.shape == (n_a + n_s + b.n_nodes,)
+    assert set(weights[:n_a]) == {0.25}
+    assert set(weights[n_a:]) == {1.0}
 
 
 # -------------------------------------------------------- furnished loader

@@ -205,3 +205,60 @@ def test_label_term_guarded_without_labelled_rows():
     assert torch.isfinite(value) and value.item() == 0.0
     value.backward()  # still differentiable: the graph is connected
     assert torch.all(logits.grad == 0)
+
+
+@st.composite
+def weighted_label_problems(draw):
+    n = draw(st.integers(1, 8))
+    k = draw(st.integers(2, 4))
+    logits = draw(arrays(np.float64, (n, k), elements=st.floats(-4, 4)))
+    target = draw(arrays(np.int64, n, elements=st.integers(-1, k - 1)))
+    weight = draw(arrays(np.float64, n, elements=st.floats(0, 5)))
+    class_weight = draw(
+        st.none() | arrays(np.float64, k, elements=st.floats(0.1, 3)).map(list)
+    )
+    return logits, target, weight, class_weight
+
+
+@settings(max_examples=60, deadline=None)
+@given(weighted_label_problems())
+def test_weighted_label_term_is_the_weighted_mean(problem):
+    # J_label = sum_i w_i c_{y_i} CE_i / sum_i w_i c_{y_i} over labelled rows
+    # (0 when that sum is 0), by the explicit formula.
+    logits, target, weight, class_weight = problem
+    loss = FineTuneLoss(class_weight=class_weight)
+    loss.set_sample_weight(torch.tensor(weight))
+    n = len(target)
+    value = loss(
+        (torch.tensor(logits), torch.zeros(n, 1)),
+        (torch.tensor(target), torch.arange(n)),
+    )
+    labelled = target >= 0
+    log_p = logits - np.log(np.exp(logits).sum(axis=1, keepdims=True))
+    c = np.ones(logits.shape[1]) if class_weight is None else np.asarray(class_weight)
+    w = weight[labelled] * c[target[labelled]]
+    ce = -log_p[labelled, target[labelled]]
+    expected = (w * ce).sum() / w.sum() if w.sum() > 0 else 0.0
+    assert value.item() == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+def test_weighted_label_term_with_equal_weights_is_the_mean():
+    rng = np.random.RandomState(0)
+    logits = torch.tensor(rng.normal(size=(7, 3)))
+    target = torch.tensor([0, 2, -1, 1, 1, -1, 0])
+    idx = torch.arange(7)
+    plain = FineTuneLoss(class_weight=[1.0, 2.0, 0.5])
+    weighted = FineTuneLoss(class_weight=[1.0, 2.0, 0.5])
+    weighted.set_sample_weight(torch.full((7,), 3.0, dtype=torch.float64))
+    h = torch.zeros(7, 1)
+    a = plain((logits, h), (target, idx)).item()
+    b = weighted((logits, h), (target, idx)).item()
+    assert b == pytest.approx(a, rel=1e-12)
+    # A batch of rows 3 and 6 picks their weights out of the full vector.
+    weighted.set_sample_weight(
+        torch.tensor([1.0, 1, 1, 4, 1, 1, 0], dtype=torch.float64)
+    )
+    rows = torch.tensor([3, 6])
+    batch = weighted((logits[rows], h[rows]), (target[rows], rows)).item()
+    log_p = torch.log_softmax(logits[3], dim=0)[1].item()
+    assert batch == pytest.approx(-log_p, rel=1e-12)

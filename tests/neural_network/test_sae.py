@@ -284,6 +284,41 @@ def test_default_fit_does_not_depend_on_torch_threads():
     np.testing.assert_array_equal(probas[0], probas[1])
 
 
+def test_sample_weight_decides_between_conflicting_labels():
+    # The same scans labelled 0 in one copy and 1 in the other: the heavier
+    # copy's label wins; weights all equal give the unweighted fit exactly.
+    X, _ = make_scans(n=30)
+    X2 = np.vstack([X, X])
+    y2 = np.r_[np.zeros(30, int), np.ones(30, int)]
+    params = {**FAST, "finetune_epochs": 20}
+    for heavy in (0, 1):
+        w = np.where(y2 == heavy, 10.0, 1.0)
+        clf = GraphRegularizedSAEClassifier(**params).fit(X2, y2, sample_weight=w)
+        assert (clf.predict(X) == heavy).mean() > 0.9
+    a = GraphRegularizedSAEClassifier(**params).fit(X2, y2).predict_proba(X)
+    b = GraphRegularizedSAEClassifier(**params).fit(
+        X2, y2, sample_weight=np.full(60, 0.5)
+    )
+    np.testing.assert_array_equal(a, b.predict_proba(X))
+
+
+@pytest.mark.parametrize(
+    ("weights", "message"),
+    [
+        (np.full(40, np.nan), "NaN"),
+        (-np.ones(40), "Negative"),
+        (np.ones(7), "shape"),
+        (np.where(np.arange(40) % 4 == 0, 1.0, 0.0), "0 on every labelled row"),
+    ],
+)
+def test_bad_sample_weight_is_rejected(weights, message):
+    X, y = make_scans(n=40)
+    y = y.copy()
+    y[::4] = -1  # the only non-zero weights of the last case sit here
+    with pytest.raises(ValueError, match=message):
+        GraphRegularizedSAEClassifier(**FAST).fit(X, y, sample_weight=weights)
+
+
 @pytest.mark.parametrize("batch_size", [None, 8])
 def test_torch_global_rng_untouched(batch_size):
     # All randomness comes from random_state, none from torch's global RNG.
