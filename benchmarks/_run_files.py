@@ -49,11 +49,14 @@ def summary_line(results, estimator):
     return f"mean of protocols {mean:.1f} | " + " | ".join(cells)
 
 
-def class_recall(run, label):
-    """Recall of ``label`` over every test node of a run that has it."""
+def class_recall(run, label, estimator=None):
+    """Recall of ``label`` over every test node of a run that has it (of one
+    estimator's rows, or of every row)."""
     hit = total = 0
     for protocol in run["protocols"]:
         for row in protocol["rows"]:
+            if estimator is not None and row["estimator"] != estimator:
+                continue
             classes = row["classes"]
             if label not in classes:
                 continue
