@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sklearn_gvgplace.experiments import summarize_protocols
+from sklearn_gvgplace.experiments import score_map, summarize_protocols
 
 DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
@@ -29,6 +29,24 @@ def rescored_row(row, scores, estimator):
     for trivial in ("majority", "stratified", "ceiling"):
         scores[trivial] = row[trivial]
     return {**row, **scores, "estimator": estimator}
+
+
+def rescore_run(run, estimator, maps, relabel, name):
+    """The run's rows of ``estimator``, re-scored under ``name`` with the
+    labels ``relabel(protocol_name, row, stored)`` gives each test map
+    (``stored``: its ``classes`` and ``proba``)."""
+    protocols = []
+    for protocol in run["protocols"]:
+        rows = []
+        for row in protocol["rows"]:
+            if row["estimator"] != estimator:
+                continue
+            key = f"{protocol['name']}|{row['fold']}|{estimator}|{row['map']}"
+            pred = relabel(protocol["name"], row, run["probabilities"][key])
+            scores = score_map(maps[row["map"]].labels, pred, classes=row["classes"])
+            rows.append(rescored_row(row, scores, name))
+        protocols.append({"name": protocol["name"], "rows": rows})
+    return {"protocols": protocols}
 
 
 def summary_line(results, estimator):

@@ -13,9 +13,9 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-from _run_files import DEFAULT_DATA, load_run, rescored_row, summary_line
+from _run_files import DEFAULT_DATA, load_run, rescore_run, summary_line
 
-from sklearn_gvgplace.experiments import load_real_maps, score_map
+from sklearn_gvgplace.experiments import load_real_maps
 
 
 def main(argv=None):
@@ -27,26 +27,18 @@ def main(argv=None):
     args = parser.parse_args(argv)
     (_, ra, ea), (_, rb, eb) = load_run(args.a), load_run(args.b)
     maps = load_real_maps(args.data_dir)
-    protocols = []
-    for pa in ra["protocols"]:
-        rows = []
-        for row in pa["rows"]:
-            if row["estimator"] != ea:
-                continue
-            key_a = f"{pa['name']}|{row['fold']}|{ea}|{row['map']}"
-            key_b = f"{pa['name']}|{row['fold']}|{eb}|{row['map']}"
-            a, b = ra["probabilities"][key_a], rb["probabilities"][key_b]
-            if a["classes"] != b["classes"]:
-                raise SystemExit(f"{key_a}: the runs' classes differ")
-            mean = (1 - args.weight) * np.asarray(
-                a["proba"]
-            ) + args.weight * np.asarray(b["proba"])
-            pred = np.asarray(a["classes"])[mean.argmax(axis=1)]
-            labels = maps[row["map"]].labels
-            scores = score_map(labels, pred, classes=row["classes"])
-            rows.append(rescored_row(row, scores, "mean"))
-        protocols.append({"name": pa["name"], "rows": rows})
-    averaged = {"protocols": protocols}
+
+    def relabel(protocol, row, a):
+        key_b = f"{protocol}|{row['fold']}|{eb}|{row['map']}"
+        b = rb["probabilities"][key_b]
+        if a["classes"] != b["classes"]:
+            raise SystemExit(f"{key_b}: the runs' classes differ")
+        mean = (1 - args.weight) * np.asarray(a["proba"]) + args.weight * np.asarray(
+            b["proba"]
+        )
+        return np.asarray(a["classes"])[mean.argmax(axis=1)]
+
+    averaged = rescore_run(ra, ea, maps, relabel, "mean")
     for name, run, est in (("A", ra, ea), ("B", rb, eb), ("mean", averaged, "mean")):
         print(f"{name}: " + summary_line(run, est))
 

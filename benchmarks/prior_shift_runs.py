@@ -19,7 +19,7 @@ from _run_files import (
     DEFAULT_DATA,
     class_recall,
     load_run,
-    rescored_row,
+    rescore_run,
     summary_line,
 )
 
@@ -27,7 +27,6 @@ from sklearn_gvgplace.experiments import (
     load_real_maps,
     make_protocols,
     make_synthetic_training_set,
-    score_map,
 )
 from sklearn_gvgplace.experiments._generalization import _fold_table
 
@@ -69,26 +68,15 @@ def main(argv=None):
     for spec in args.runs:
         path, run, estimator = load_run(spec)
         for adapt in (False, True):
-            out = []
-            for protocol in run["protocols"]:
-                rows = []
-                for row in protocol["rows"]:
-                    if row["estimator"] != estimator:
-                        continue
-                    key = f"{protocol['name']}|{row['fold']}|{estimator}|{row['map']}"
-                    stored = run["probabilities"][key]
-                    proba = np.asarray(stored["proba"])
-                    if adapt:
-                        prior = train_prior(
-                            protocol["name"], row["fold"], stored["classes"]
-                        )
-                        proba = adapt_priors(proba, prior)
-                    pred = np.asarray(stored["classes"])[proba.argmax(axis=1)]
-                    labels = maps[row["map"]].labels
-                    scores = score_map(labels, pred, classes=row["classes"])
-                    rows.append(rescored_row(row, scores, estimator))
-                out.append({"name": protocol["name"], "rows": rows})
-            scored = {"protocols": out}
+
+            def relabel(protocol, row, stored, adapt=adapt):
+                proba = np.asarray(stored["proba"])
+                if adapt:
+                    prior = train_prior(protocol, row["fold"], stored["classes"])
+                    proba = adapt_priors(proba, prior)
+                return np.asarray(stored["classes"])[proba.argmax(axis=1)]
+
+            scored = rescore_run(run, estimator, maps, relabel, estimator)
             name = "EM priors" if adapt else "as run"
             print(
                 f"{path} {name}: class-2 recall "

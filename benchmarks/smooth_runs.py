@@ -20,12 +20,12 @@ from _run_files import (
     DEFAULT_DATA,
     class_recall,
     load_run,
-    rescored_row,
+    rescore_run,
     summary_line,
 )
 
 from sklearn_gvgplace.baselines._potts import _potts_inference
-from sklearn_gvgplace.experiments import load_real_maps, score_map
+from sklearn_gvgplace.experiments import load_real_maps
 
 # Probabilities are floored before the log, as GraphCRFClassifier does.
 PROBA_FLOOR = 1e-6
@@ -45,22 +45,12 @@ def smoothed_labels(proba, classes, edges, weight, mode):
 
 def smooth_run(run, estimator, maps, weight, mode):
     """The run's rows of ``estimator``, re-scored after the CRF."""
-    protocols = []
-    for protocol in run["protocols"]:
-        rows = []
-        for row in protocol["rows"]:
-            if row["estimator"] != estimator:
-                continue
-            key = f"{protocol['name']}|{row['fold']}|{estimator}|{row['map']}"
-            stored = run["probabilities"][key]
-            graph = maps[row["map"]]
-            pred = smoothed_labels(
-                stored["proba"], stored["classes"], graph.edges, weight, mode
-            )
-            scores = score_map(graph.labels, pred, classes=row["classes"])
-            rows.append(rescored_row(row, scores, f"w={weight:g}"))
-        protocols.append({"name": protocol["name"], "rows": rows})
-    return {"protocols": protocols}
+
+    def relabel(_, row, stored):
+        edges = maps[row["map"]].edges
+        return smoothed_labels(stored["proba"], stored["classes"], edges, weight, mode)
+
+    return rescore_run(run, estimator, maps, relabel, f"w={weight:g}")
 
 
 def main(argv=None):
