@@ -113,8 +113,8 @@ def build_pretrained(
     )
     graphs = synthetic + real
     X = NodeTable.from_graphs(graphs)
-    # The networks train on one torch thread (their default): the same
-    # weights on any machine.
+    # The networks train on one torch thread (their default), so the weights
+    # do not depend on the machine's core count.
     model = make_gvg_pipeline(random_state=random_state)
     if progress:
         print(f"fitting on {len(graphs)} maps, {len(X)} nodes ...", flush=True)
