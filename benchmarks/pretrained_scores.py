@@ -1,14 +1,16 @@
 """Write the protocol scores of the pretrained recipe beside the shipped model.
 
 Takes ``bench_generalization.py`` JSON files of the default recipe (``NAME=FILE:
-ESTIMATOR``, as ``combine_generalization.py``) and writes, per name and
+ESTIMATOR[:PROTOCOL,...]``, as ``combine_generalization.py``, optionally with
+the protocols to take from that file) and writes, per name and
 protocol, the mean and worst-map accuracy, the balanced accuracy and the mean
 majority-class rate into ``sklearn_gvgplace/pretrained/_data/
 gvgplace-default.scores.json``, which :func:`pretrained_report` returns under
 ``"protocols"``.
 
 Run: ``python benchmarks/pretrained_scores.py "inductive=ind.json:default"
-"transductive=d2.json:paper" ...``
+"transductive=d2.json:paper:cold-fr-sa,ipa-lobo" ...``; a protocol given by
+two files is an error.
 """
 
 import json
@@ -31,11 +33,15 @@ def main(argv=None):
     scores = {}
     for arg in argv:
         name, _, source = arg.partition("=")
-        path, _, estimator = source.partition(":")
+        path, _, rest = source.partition(":")
+        estimator, _, wanted = rest.partition(":")
+        wanted = set(wanted.split(",")) if wanted else None
         results = json.loads(Path(path).read_text())
         summary = summarize_protocols(results)
         for protocol, per in summary.items():
-            if estimator in per:
+            if estimator in per and (wanted is None or protocol in wanted):
+                if protocol in scores.get(name, {}):
+                    raise SystemExit(f"{name}: {protocol} given twice ({path})")
                 scores.setdefault(name, {})[protocol] = {
                     k: round(v, 4) if isinstance(v, float) else v
                     for k, v in per[estimator].items()

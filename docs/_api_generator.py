@@ -255,6 +255,7 @@ SECTIONS = [
                     "adapt_to_map",
                     "build_pretrained",
                     "pretrained_training_maps",
+                    "pretrained_training_table",
                     "PRETRAINED_FILE",
                 ],
             )

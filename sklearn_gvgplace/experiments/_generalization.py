@@ -287,12 +287,28 @@ def _fold_table(fold, maps, synthetic, transductive):
     return X, tests
 
 
-def _real_map_weights(fold, X, real_map_weight):
-    """Per-row weights: ``real_map_weight`` on the labelled real maps (the
-    first ``len(fold.train)`` maps of the table), 1 elsewhere; None for 1."""
-    if real_map_weight == 1:
+def check_map_weight(weight, name="real_map_weight"):
+    """``weight`` as a float; a clear error unless it is a finite number >= 0."""
+    if isinstance(weight, bool) or not isinstance(weight, (int, float, np.number)):
+        raise TypeError(f"{name} must be a number, got {type(weight).__name__}")
+    weight = float(weight)
+    if not np.isfinite(weight) or weight < 0:
+        raise ValueError(f"{name} must be finite and >= 0, got {weight!r}")
+    return weight
+
+
+def map_sample_weight(X, weighted_maps, weight):
+    """Per-row weights of a node table: ``weight`` on the rows of the maps
+    ``weighted_maps`` (indices of ``X.map_ids``), 1 elsewhere; None for 1."""
+    if weight == 1:
         return None
-    return np.where(X.map_ids < len(fold.train), float(real_map_weight), 1.0)
+    return np.where(np.isin(X.map_ids, list(weighted_maps)), float(weight), 1.0)
+
+
+def _real_map_weights(fold, X, real_map_weight):
+    """``real_map_weight`` on the labelled real maps (the first
+    ``len(fold.train)`` maps of the table)."""
+    return map_sample_weight(X, range(len(fold.train)), real_map_weight)
 
 
 def _protocol_jobs(
@@ -407,6 +423,7 @@ def run_protocols(
     import sys
 
     synthetic = list(synthetic)
+    real_map_weight = check_map_weight(real_map_weight)
     out = {"protocols": [], "predictions": {}, "transductive": bool(transductive)}
     for protocol in protocols:
         for k, fold in enumerate(protocol.folds):

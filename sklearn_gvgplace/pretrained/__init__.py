@@ -1,8 +1,9 @@
 """A pretrained place classifier that labels a new map without refitting.
 
-``load_pretrained()`` returns the default pipeline fitted on synthetic
-buildings and on every labelled real map the package is tested on; the file
-ships inside the package, saved without pickle. ``python -m
+``load_pretrained()`` returns the default pipeline fitted on labelled
+synthetic buildings and, without their labels, on every real map the package
+is tested on (the labels of other buildings cost accuracy on a new one); the
+file ships inside the package, saved without pickle. ``python -m
 sklearn_gvgplace.pretrained build --data-dir PATH`` rebuilds it: two builds by
 the same version in the same environment are the same file bit for bit (the
 shipped one was built by 0.1.0, whose virtual scans clamped differently; see
@@ -17,6 +18,7 @@ from ._model import (
     load_pretrained,
     pretrained_report,
     pretrained_training_maps,
+    pretrained_training_table,
 )
 
 __all__ = [
@@ -26,4 +28,5 @@ __all__ = [
     "load_pretrained",
     "pretrained_report",
     "pretrained_training_maps",
+    "pretrained_training_table",
 ]

@@ -20,6 +20,13 @@ def main(argv=None):
     build.add_argument("--data-dir", required=True, help="folder with cold/, ipa/")
     build.add_argument("--out", default=str(_DEFAULT_OUT), help="model file")
     build.add_argument("--exclude", nargs="*", default=(), help="maps left out")
+    build.add_argument(
+        "--real-label-weight",
+        type=float,
+        default=0.0,
+        help="weight of the real maps' labels against the synthetic ones' "
+        "(default 0: the real maps take part unlabelled)",
+    )
     build.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     if not Path(args.data_dir).is_dir():
@@ -28,6 +35,7 @@ def main(argv=None):
         args.out,
         args.data_dir,
         exclude=args.exclude,
+        real_label_weight=args.real_label_weight,
         random_state=args.seed,
         progress=True,
     )

@@ -54,6 +54,46 @@ def pretrained_training_maps(data_dir, *, exclude=(), random_state=0):
     return [g for name, g in maps.items() if not excluded(name)]
 
 
+def pretrained_training_table(synthetic, real, *, real_label_weight=0.0):
+    """The shipped recipe's training table: synthetic maps, then real ones.
+
+    Parameters
+    ----------
+    synthetic : list of PlaceGraph
+        Labelled synthetic buildings.
+    real : list of PlaceGraph
+        Labelled real maps.
+    real_label_weight : float, default=0.0
+        Weight of the real maps' labels against the synthetic ones' 1; 0
+        unlabels the real maps (y = -1), 1 keeps them as they are.
+
+    Returns
+    -------
+    graphs : list of PlaceGraph
+        The maps trained on, in table order (real maps unlabelled for 0).
+    X : NodeTable
+        Their node table.
+    sample_weight : ndarray of shape (n_nodes,) or None
+        Per-node weights; None when every weight would be 1 or every real
+        label is dropped.
+    """
+    from .._graph import NodeTable
+    from ..experiments._generalization import check_map_weight, map_sample_weight
+    from ..utils import UNLABELED
+
+    weight = check_map_weight(real_label_weight, "real_label_weight")
+    if weight == 0:
+        real = [g.with_labels(np.full(g.n_nodes, UNLABELED)) for g in real]
+    graphs = list(synthetic) + list(real)
+    if not graphs:
+        raise ValueError("no training map: no synthetic building and no real map")
+    X = NodeTable.from_graphs(graphs)
+    if weight == 0:
+        return graphs, X, None
+    real_maps = range(len(synthetic), len(graphs))
+    return graphs, X, map_sample_weight(X, real_maps, weight)
+
+
 def build_pretrained(
     out,
     data_dir,
@@ -61,6 +101,7 @@ def build_pretrained(
     n_synthetic=None,
     variety="default",
     exclude=(),
+    real_label_weight=0.0,
     random_state=0,
     progress=False,
     **synthetic_params,
@@ -68,9 +109,10 @@ def build_pretrained(
     """Train the default pipeline on synthetic buildings and the real maps; save it.
 
     The recipe of the shipped model: :func:`~sklearn_gvgplace.make_gvg_pipeline`
-    with its defaults, fitted on the synthetic buildings of
+    with its defaults, fitted on the labelled synthetic buildings of
     :func:`~sklearn_gvgplace.experiments.make_synthetic_training_set` and every
-    labelled real map of ``data_dir`` (:func:`pretrained_training_maps`), with
+    real map of ``data_dir`` (:func:`pretrained_training_maps`), unlabelled
+    unless ``real_label_weight`` says otherwise, with
     one torch thread so that two builds in the same environment give the
     same file bit for bit (another environment gives other networks: the
     fits amplify differences in the last bits of their inputs).
@@ -87,6 +129,15 @@ def build_pretrained(
         Their variety; ``"default"``: the recipe's.
     exclude : iterable of str, default=()
         Real maps or buildings left out (see :func:`pretrained_training_maps`).
+    real_label_weight : float, default=0.0
+        Weight of the real maps' labels in the networks' label term, against
+        1 for the synthetic nodes' (``sample_weight``). 0, the shipped
+        recipe, puts the real maps into training unlabelled: their scans
+        take part in the autoencoders' pretraining and in the graph term,
+        their labels do not. On buildings held out of training, the labels
+        of the other real buildings cost accuracy (``docs/results.md``,
+        ablation "The other buildings' labels"); 1 is the recipe of version
+        0.2.0.
     random_state : int, default=0
     progress : bool, default=False
     **synthetic_params : dict
@@ -100,7 +151,9 @@ def build_pretrained(
     report : dict
         What it was trained on, its parameters and the fit time.
     """
-    from .. import NodeTable, __version__, make_gvg_pipeline
+    from sklearn import config_context
+
+    from .. import __version__, make_gvg_pipeline
     from ..experiments import make_synthetic_training_set
     from ..persistence import save_model
 
@@ -111,14 +164,19 @@ def build_pretrained(
     real = pretrained_training_maps(
         data_dir, exclude=exclude, random_state=random_state
     )
-    graphs = synthetic + real
-    X = NodeTable.from_graphs(graphs)
+    graphs, X, sample_weight = pretrained_training_table(
+        synthetic, real, real_label_weight=real_label_weight
+    )
     # The networks train on one torch thread (their default), so the weights
     # do not depend on the machine's core count.
     model = make_gvg_pipeline(random_state=random_state)
     if progress:
         print(f"fitting on {len(graphs)} maps, {len(X)} nodes ...", flush=True)
-    model.fit(X, X.labels)
+    if sample_weight is None:
+        model.fit(X, X.labels)
+    else:
+        with config_context(enable_metadata_routing=True):
+            model.fit(X, X.labels, sample_weight=sample_weight)
     fit_time = time.perf_counter() - start
     _zero_durations(model)
     report = {
@@ -141,6 +199,7 @@ def build_pretrained(
             for i, g in enumerate(graphs)
         ],
         "excluded": list(exclude),
+        "real_label_weight": float(real_label_weight),
         "synthetic": {
             "n_buildings": len(synthetic),
             "variety": variety,
@@ -255,9 +314,13 @@ def pretrained_report():
         maps with their label counts, parameters, fit time) and, when
         measured, ``"protocols"``: the recipe's scores on the cross-building
         protocols of :mod:`sklearn_gvgplace.experiments` (each protocol
-        rebuilds it without its test building), per run kind and protocol:
-        ``mean`` and ``worst`` map accuracy, ``balanced`` accuracy and the
-        mean ``majority``-class rate.
+        rebuilds it without its test building, with the protocol's other
+        real maps unlabelled as in the recipe), per run kind
+        (``"inductive (no refit)"``: what this model does on a new map;
+        ``"transductive"``: with the test maps unlabelled in training, as
+        :func:`adapt_to_map`) and protocol: ``mean`` and ``worst`` map
+        accuracy, ``balanced`` accuracy and the mean ``majority``-class
+        rate.
     """
     report = json.loads(_shipped(_REPORT_FILE).read_text())
     scores = _shipped(_SCORES_FILE)

@@ -260,6 +260,22 @@ def test_run_protocols_weighs_the_labelled_real_maps():
     assert weights.shape == (n_a + n_s + b.n_nodes,)
     assert set(weights[:n_a]) == {0.25}
     assert set(weights[n_a:]) == {1.0}
+    # A bad weight is refused before any fit, naming the argument.
+    _WeightSpy.seen.clear()
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(ValueError, match="real_map_weight must be finite"):
+            run_protocols(
+                {"spy": estimator},
+                protocols,
+                maps,
+                synthetic=[syn],
+                real_map_weight=bad,
+            )
+    with pytest.raises(TypeError, match="real_map_weight must be a number"):
+        run_protocols(
+            {"spy": estimator}, protocols, maps, synthetic=[syn], real_map_weight="1"
+        )
+    assert _WeightSpy.seen == []
 
 
 # -------------------------------------------------------- furnished loader

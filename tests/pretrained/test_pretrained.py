@@ -124,3 +124,73 @@ def test_a_model_saved_before_a_parameter_existed_takes_its_default(tmp_path):
     assert loaded.get_params()["batch_sampling"] == "neighborhood"
     assert loaded.get_params()["hand_features"] is False
     np.testing.assert_array_equal(loaded.predict_proba(X), sae.predict_proba(X))
+
+
+@pytest.fixture(scope="module")
+def two_maps():
+    return [
+        make_office_building("corridor", scale=0.3, random_state=1),
+        make_office_building("loop", scale=0.3, random_state=2),
+    ]
+
+
+def test_training_table_drops_the_real_labels_by_default(two_maps):
+    from sklearn_gvgplace.pretrained import pretrained_training_table
+
+    synthetic, real = two_maps[:1], two_maps[1:]
+    graphs, X, weights = pretrained_training_table(synthetic, real)
+    assert weights is None
+    real_rows = X.map_ids == 1
+    # The real map takes part with every node, unlabelled.
+    assert real_rows.sum() == real[0].n_nodes
+    assert np.all(X.labels[real_rows] == -1)
+    np.testing.assert_array_equal(X.labels[~real_rows], synthetic[0].labels)
+    np.testing.assert_array_equal(graphs[1].scans, real[0].scans)
+    np.testing.assert_array_equal(graphs[1].edges, real[0].edges)
+
+
+@pytest.mark.parametrize("weight", [0.25, 1, 3.0])
+def test_training_table_weighs_the_real_labels(two_maps, weight):
+    from sklearn_gvgplace.pretrained import pretrained_training_table
+
+    synthetic, real = two_maps[:1], two_maps[1:]
+    _, X, weights = pretrained_training_table(synthetic, real, real_label_weight=weight)
+    np.testing.assert_array_equal(X.labels[X.map_ids == 1], real[0].labels)
+    if weight == 1:
+        assert weights is None
+    else:
+        np.testing.assert_array_equal(weights, np.where(X.map_ids == 1, weight, 1.0))
+
+
+@pytest.mark.parametrize(
+    "weight, error, match",
+    [
+        (-0.5, ValueError, "finite and >= 0"),
+        (float("nan"), ValueError, "finite and >= 0"),
+        (float("inf"), ValueError, "finite and >= 0"),
+        ("0", TypeError, "must be a number, got str"),
+        (True, TypeError, "must be a number, got bool"),
+    ],
+)
+def test_training_table_rejects_bad_weights(two_maps, weight, error, match):
+    from sklearn_gvgplace.pretrained import pretrained_training_table
+
+    with pytest.raises(error, match=match):
+        pretrained_training_table(two_maps[:1], two_maps[1:], real_label_weight=weight)
+
+
+def test_training_table_needs_a_map():
+    from sklearn_gvgplace.pretrained import pretrained_training_table
+
+    with pytest.raises(ValueError, match="no training map"):
+        pretrained_training_table([], [])
+
+
+def test_shipped_report_states_the_real_label_weight():
+    report = pretrained_report()
+    weight = report["real_label_weight"]
+    real = [m for m in report["training_maps"] if m["kind"] == "real"]
+    assert real, "the shipped model trains on the real maps"
+    if weight == 0:
+        # Unlabelled real maps: every node of them counted as -1.
+        assert all(set(m["labels"]) == {"-1"} for m in real)
