@@ -4,7 +4,10 @@ Both runs (JSON of ``bench_generalization.py``, made with the same protocols,
 folds and training data) store every test node's class probabilities; this
 script averages them and scores the result as the protocols score a model:
 what a soft vote of the two fitted pipelines would give, without refitting.
-Printed beside each run's own summary, with the majority-class rate.
+Printed beside each run's own summary, with the majority-class rate, and,
+per protocol, how far the two runs are apart: the largest and the mean
+absolute per-map accuracy difference and the share of test nodes they label
+differently (two seeds of one recipe: the run-to-run spread).
 
 Run: ``python benchmarks/average_runs.py A.json:EST B.json:EST [--weight 0.5]``
 """
@@ -41,6 +44,40 @@ def main(argv=None):
     averaged = rescore_run(ra, ea, maps, relabel, "mean")
     for name, run, est in (("A", ra, ea), ("B", rb, eb), ("mean", averaged, "mean")):
         print(f"{name}: " + summary_line(run, est))
+    for protocol, diffs, changed, nodes in run_differences(ra, ea, rb, eb):
+        print(
+            f"A - B, {protocol}: per-map accuracy difference up to "
+            f"{np.abs(diffs).max():.1f} points (mean {np.abs(diffs).mean():.1f}); "
+            f"{changed} of {nodes} test nodes ({100 * changed / nodes:.1f} %) "
+            "labelled differently"
+        )
+
+
+def run_differences(ra, ea, rb, eb):
+    """Per protocol of run A: its name, the per-map accuracy differences A - B
+    (points), and how many of its test nodes the runs label differently."""
+    accuracy_b = {
+        (p["name"], r["fold"], r["map"]): r["accuracy"]
+        for p in rb["protocols"]
+        for r in p["rows"]
+        if r["estimator"] == eb
+    }
+    for protocol in ra["protocols"]:
+        diffs, changed, nodes = [], 0, 0
+        for row in protocol["rows"]:
+            if row["estimator"] != ea:
+                continue
+            key = (protocol["name"], row["fold"], row["map"])
+            diffs.append(100 * (row["accuracy"] - accuracy_b[key]))
+            prefix = f"{protocol['name']}|{row['fold']}"
+            a = ra["probabilities"][f"{prefix}|{ea}|{row['map']}"]
+            b = rb["probabilities"][f"{prefix}|{eb}|{row['map']}"]
+            pa = np.asarray(a["proba"]).argmax(axis=1)
+            pb = np.asarray(b["proba"]).argmax(axis=1)
+            changed += int(np.sum(pa != pb))
+            nodes += pa.size
+        if diffs:
+            yield protocol["name"], np.asarray(diffs), changed, nodes
 
 
 if __name__ == "__main__":
