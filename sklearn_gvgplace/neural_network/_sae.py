@@ -220,13 +220,16 @@ class GraphRegularizedSAEClassifier(
         depends on the machine and on ``n_jobs``.
     verbose : int, default=0
         Verbosity of the skorch training loops (an epoch table per stage).
-    class_weight : dict, "balanced" or None, default=None
+    class_weight : dict, "balanced", "balanced_sqrt" or None, default=None
         Weights of the classes in the cross-entropy of ``J_label``: None
         gives every labelled row weight 1 (the paper); ``"balanced"``
         weighs class c by ``n_labelled / (n_classes * n_c)``, as
         scikit-learn's ``class_weight="balanced"``, so a class with few
         labelled rows (meeting rooms, doorways) is not drowned by the
-        others; a dict maps labels to weights (missing labels weigh 1).
+        others; ``"balanced_sqrt"`` by the square root of that, half-way
+        between the two on a log scale (a class 100 times rarer than
+        another weighs 10 times more, not 100); a dict maps labels to
+        weights (missing labels weigh 1).
 
     Attributes
     ----------
@@ -321,7 +324,7 @@ class GraphRegularizedSAEClassifier(
         "device": [str, torch.device],
         "torch_num_threads": [Interval(Integral, 1, None, closed="left"), None],
         "verbose": ["verbose"],
-        "class_weight": [dict, StrOptions({"balanced"}), None],
+        "class_weight": [dict, StrOptions({"balanced", "balanced_sqrt"}), None],
     }
 
     def __init__(
@@ -444,11 +447,14 @@ class GraphRegularizedSAEClassifier(
         """Cross-entropy weight of each class index, or None for all 1."""
         if self.class_weight is None:
             return None
-        if isinstance(self.class_weight, str):  # "balanced"
+        if isinstance(self.class_weight, str):  # "balanced" or "balanced_sqrt"
             from sklearn.utils.class_weight import compute_class_weight
 
             index = np.arange(len(self.classes_))
-            return compute_class_weight("balanced", classes=index, y=targets).tolist()
+            weights = compute_class_weight("balanced", classes=index, y=targets)
+            if self.class_weight == "balanced_sqrt":
+                weights = np.sqrt(weights)
+            return weights.tolist()
         return [float(self.class_weight.get(c, 1.0)) for c in self.classes_.tolist()]
 
     @staticmethod

@@ -440,11 +440,24 @@ def test_class_weight_balanced_raises_the_recall_of_a_rare_class():
     # Recall on fresh draws of the rare class (the training rows are learnt).
     rare = rng.uniform(3, 7, (300, 4))
     recall = {}
-    for cw in (None, "balanced", {1: 10.0}):
+    for cw in (None, "balanced", "balanced_sqrt", {1: 10.0}):
         clf = GraphRegularizedSAEClassifier(class_weight=cw, **params).fit(X, y)
         recall[str(cw)] = np.mean(clf.predict(rare) == 1)
     assert recall["balanced"] > recall["None"]
+    assert recall["balanced"] >= recall["balanced_sqrt"] > recall["None"]
     assert recall["{1: 10.0}"] > recall["None"]
+
+
+@pytest.mark.parametrize("mode, power", [("balanced", 1.0), ("balanced_sqrt", 0.5)])
+def test_balanced_class_weights_follow_the_class_counts(mode, power):
+    from sklearn_gvgplace import GraphRegularizedSAEClassifier
+
+    clf = GraphRegularizedSAEClassifier(class_weight=mode)
+    clf.classes_ = np.array([3, 5, 7])
+    targets = np.r_[np.zeros(60, int), np.ones(30, int), np.full(10, 2)]
+    # n / (k n_c) = 100 / (3 * [60, 30, 10])
+    expected = (100 / (3 * np.array([60.0, 30.0, 10.0]))) ** power
+    np.testing.assert_allclose(clf._class_weights(targets), expected)
 
 
 def test_class_weight_is_validated():
