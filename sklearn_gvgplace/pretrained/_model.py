@@ -136,8 +136,8 @@ def build_pretrained(
         take part in the autoencoders' pretraining and in the graph term,
         their labels do not. On buildings held out of training, the labels
         of the other real buildings cost accuracy (``docs/results.md``,
-        ablation "The other buildings' labels"); 1 is the recipe of version
-        0.2.0.
+        ablation "The other buildings' labels"); 1 is the earlier recipe,
+        with the real labels.
     random_state : int, default=0
     progress : bool, default=False
     **synthetic_params : dict
