@@ -12,15 +12,33 @@ DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
 
 def load_run(spec, default="default"):
-    """``RUN.json[:ESTIMATOR]`` -> (path, results, estimator); a clear error
-    when the run has no such estimator."""
+    """``RUN.json[+RUN.json...][:ESTIMATOR]`` -> (path, results, estimator); a
+    clear error when the run has no such estimator.
+
+    Several files joined by ``+`` (runs of the same recipe on other
+    protocols) are read as one run: their protocols and stored probabilities
+    together; a protocol in two of them is an error.
+    """
     path, _, estimator = spec.partition(":")
     estimator = estimator or default
-    run = json.loads(Path(path).read_text())
+    run = {"protocols": [], "probabilities": {}}
+    for part in path.split("+"):
+        other = json.loads(Path(part).read_text())
+        seen = {p["name"] for p in run["protocols"]}
+        twice = seen & {p["name"] for p in other["protocols"]}
+        if twice:
+            raise SystemExit(f"{path}: protocol {sorted(twice)[0]!r} in two files")
+        run["protocols"] += other["protocols"]
+        run["probabilities"].update(other.get("probabilities", {}))
     found = {r["estimator"] for p in run["protocols"] for r in p["rows"]}
     if estimator not in found:
         raise SystemExit(f"{path}: no estimator {estimator!r}; it has {sorted(found)}")
     return path, run, estimator
+
+
+def probability_key(protocol, row, estimator):
+    """Key of a test map's stored probabilities in a run's ``probabilities``."""
+    return f"{protocol}|{row['fold']}|{estimator}|{row['map']}"
 
 
 def rescored_row(row, scores, estimator):
@@ -41,7 +59,7 @@ def rescore_run(run, estimator, maps, relabel, name):
         for row in protocol["rows"]:
             if row["estimator"] != estimator:
                 continue
-            key = f"{protocol['name']}|{row['fold']}|{estimator}|{row['map']}"
+            key = probability_key(protocol["name"], row, estimator)
             pred = relabel(protocol["name"], row, run["probabilities"][key])
             scores = score_map(maps[row["map"]].labels, pred, classes=row["classes"])
             rows.append(rescored_row(row, scores, name))

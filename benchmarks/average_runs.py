@@ -4,19 +4,28 @@ Both runs (JSON of ``bench_generalization.py``, made with the same protocols,
 folds and training data) store every test node's class probabilities; this
 script averages them and scores the result as the protocols score a model:
 what a soft vote of the two fitted pipelines would give, without refitting.
-Printed beside each run's own summary, with the majority-class rate, and,
+Printed beside each run's own summary, with the majority-class rate and the
+recall of class 2 and of doorways pooled over the test nodes, and,
 per protocol, how far the two runs are apart: the largest and the mean
 absolute per-map accuracy difference and the share of test nodes they label
 differently (two seeds of one recipe: the run-to-run spread).
 
-Run: ``python benchmarks/average_runs.py A.json:EST B.json:EST [--weight 0.5]``
+Run: ``python benchmarks/average_runs.py A.json:EST B.json:EST [--weight 0.5]``;
+a side may join the runs of several protocols, ``A1.json+A2.json:EST``.
 """
 
 import argparse
 from pathlib import Path
 
 import numpy as np
-from _run_files import DEFAULT_DATA, load_run, rescore_run, summary_line
+from _run_files import (
+    DEFAULT_DATA,
+    class_recall,
+    load_run,
+    probability_key,
+    rescore_run,
+    summary_line,
+)
 
 from sklearn_gvgplace.experiments import load_real_maps
 
@@ -32,7 +41,7 @@ def main(argv=None):
     maps = load_real_maps(args.data_dir)
 
     def relabel(protocol, row, a):
-        key_b = f"{protocol}|{row['fold']}|{eb}|{row['map']}"
+        key_b = probability_key(protocol, row, eb)
         b = rb["probabilities"][key_b]
         if a["classes"] != b["classes"]:
             raise SystemExit(f"{key_b}: the runs' classes differ")
@@ -43,7 +52,11 @@ def main(argv=None):
 
     averaged = rescore_run(ra, ea, maps, relabel, "mean")
     for name, run, est in (("A", ra, ea), ("B", rb, eb), ("mean", averaged, "mean")):
-        print(f"{name}: " + summary_line(run, est))
+        print(
+            f"{name}: " + summary_line(run, est) + " | pooled recall: class 2 "
+            f"{100 * class_recall(run, 2, est):.1f}, doorways "
+            f"{100 * class_recall(run, 4, est):.1f}"
+        )
     for protocol, diffs, changed, nodes in run_differences(ra, ea, rb, eb):
         print(
             f"A - B, {protocol}: per-map accuracy difference up to "
@@ -69,9 +82,8 @@ def run_differences(ra, ea, rb, eb):
                 continue
             key = (protocol["name"], row["fold"], row["map"])
             diffs.append(100 * (row["accuracy"] - accuracy_b[key]))
-            prefix = f"{protocol['name']}|{row['fold']}"
-            a = ra["probabilities"][f"{prefix}|{ea}|{row['map']}"]
-            b = rb["probabilities"][f"{prefix}|{eb}|{row['map']}"]
+            a = ra["probabilities"][probability_key(protocol["name"], row, ea)]
+            b = rb["probabilities"][probability_key(protocol["name"], row, eb)]
             pa = np.asarray(a["proba"]).argmax(axis=1)
             pb = np.asarray(b["proba"]).argmax(axis=1)
             changed += int(np.sum(pa != pb))

@@ -305,6 +305,15 @@ def map_sample_weight(X, weighted_maps, weight):
     return np.where(np.isin(X.map_ids, list(weighted_maps)), float(weight), 1.0)
 
 
+def fit_weighted(estimator, X, y, sample_weight=None):
+    """``estimator.fit(X, y)``, with ``sample_weight`` routed (scikit-learn's
+    metadata routing) to the steps that request it when it is not None."""
+    if sample_weight is None:
+        return estimator.fit(X, y)
+    with config_context(enable_metadata_routing=True):
+        return estimator.fit(X, y, sample_weight=sample_weight)
+
+
 def _real_map_weights(fold, X, real_map_weight):
     """``real_map_weight`` on the labelled real maps (the first
     ``len(fold.train)`` maps of the table)."""
@@ -333,11 +342,7 @@ def _fit_predict(estimator, X, tests, sample_weight=None):
     the steps that request it.
     """
     start = time.perf_counter()
-    if sample_weight is None:
-        model = clone(estimator).fit(X, X.labels)
-    else:
-        with config_context(enable_metadata_routing=True):
-            model = clone(estimator).fit(X, X.labels, sample_weight=sample_weight)
+    model = fit_weighted(clone(estimator), X, X.labels, sample_weight)
     fit_time = time.perf_counter() - start
     temperature = getattr(model, "temperature_", None)
     found = {}

@@ -151,10 +151,9 @@ def build_pretrained(
     report : dict
         What it was trained on, its parameters and the fit time.
     """
-    from sklearn import config_context
-
     from .. import __version__, make_gvg_pipeline
     from ..experiments import make_synthetic_training_set
+    from ..experiments._generalization import fit_weighted
     from ..persistence import save_model
 
     start = time.perf_counter()
@@ -172,11 +171,7 @@ def build_pretrained(
     model = make_gvg_pipeline(random_state=random_state)
     if progress:
         print(f"fitting on {len(graphs)} maps, {len(X)} nodes ...", flush=True)
-    if sample_weight is None:
-        model.fit(X, X.labels)
-    else:
-        with config_context(enable_metadata_routing=True):
-            model.fit(X, X.labels, sample_weight=sample_weight)
+    fit_weighted(model, X, X.labels, sample_weight)
     fit_time = time.perf_counter() - start
     _zero_durations(model)
     report = {
