@@ -11,11 +11,29 @@ import math
 import numpy as np
 from numba import njit
 
-from ..raycast._traversal import _insert_scan, _ray_first_hit
+from ..raycast._traversal import _TIE_EPS, _insert_scan, _ray_first_hit
 from ..utils._deprecation import renamed_parameter
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MAX, P_MIN, P_MISS
 
 __all__ = ["fuse_virtual_scans"]
+
+
+@njit(cache=True, nogil=True)
+def _clear_cells_at(grid, su, sv, value):
+    """Set every cell that touches the point ``(su, sv)`` to ``value``.
+
+    One cell, or the two (four) sharing an edge (a corner) the point lies on to
+    within ``_TIE_EPS``: a ray starting on a boundary enters the neighbour at
+    t = 0, so that cell must be cleared too.
+    """
+    H, W = grid.shape
+    c_lo = max(int(math.floor(su - _TIE_EPS)), 0)
+    c_hi = min(int(math.floor(su + _TIE_EPS)), W - 1)
+    b_lo = max(int(math.floor(sv - _TIE_EPS)), 0)
+    b_hi = min(int(math.floor(sv + _TIE_EPS)), H - 1)
+    for b in range(b_lo, b_hi + 1):
+        for c in range(c_lo, c_hi + 1):
+            grid[H - 1 - b, c] = value
 
 
 @njit(cache=True, nogil=True)
@@ -94,6 +112,15 @@ def _fuse_nodes(
             sv = (positions[j, 1] - ymin) / resolution
             angle_row = 0 if shared_angles else j
             _insert_scan(grid, su, sv, ranges[j], angles[angle_row], beam, model)
+        # The robot stood at every node: a return that lands in a node's own
+        # cell (a wall closer than a cell, or rounding) is not an obstacle
+        # there. Cleared after all insertions, so that the order of the
+        # scans does not matter; the centre's rays then never start blocked.
+        for k in range(indptr[i], indptr[i + 1] + 1):
+            j = i if k == indptr[i + 1] else indices[k]
+            su = (positions[j, 0] - xmin) / resolution
+            sv = (positions[j, 1] - ymin) / resolution
+            _clear_cells_at(grid, su, sv, l_min)
         su = (cx - xmin) / resolution
         sv = (cy - ymin) / resolution
         for b in range(n_virtual):
@@ -155,7 +182,14 @@ def fuse_virtual_scans(
     -------
     virtual : ndarray of shape (m, n_virtual_beams)
         Ranges in metres of the beams that hit an occupied cell (log-odds > 0),
-        ``inf`` for the others.
+        ``inf`` for the others; every range is > 0.
+
+    Notes
+    -----
+    The robot stood at every node, so the cells touching the position of a
+    node whose scan is inserted are free whatever the returns say: a return
+    closer than a cell (or one rounded into the node's cell) does not put the
+    node inside an obstacle, and no virtual beam starts blocked.
     """
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     ranges = np.ascontiguousarray(ranges, dtype=np.float64)

@@ -364,3 +364,56 @@ def test_shared_angles_equal_per_node_angles_and_layers_are_float32():
         assert layer.adjacency.dtype == np.float64
     # Above layer 1, one row of angles is shared by every node.
     assert top.angles.strides[0] == 0
+
+
+@pytest.mark.parametrize("resolution", [0.05, 0.1])
+def test_a_return_inside_a_nodes_own_cell_does_not_blind_its_virtual_scan(resolution):
+    # Regression (a CI draw of test_layered_graph_invariants): a virtual scan
+    # whose only return lies closer than a cell marked the node's own cell
+    # occupied, and every beam of the next layer's scan had range 0.
+    from sklearn_gvgplace.multilayer import fuse_virtual_scans, neighbor_lists
+
+    positions = np.array([[0.0, 0.0], [1.0, 0.0]])
+    angles = np.linspace(-np.pi, np.pi, 8, endpoint=False)
+    ranges = np.full((2, 8), 2.0)
+    ranges[1] = np.inf
+    ranges[1, 7] = 0.3 * resolution
+    indptr, indices = neighbor_lists(2, np.array([[0, 1]]))
+    virtual = fuse_virtual_scans(
+        positions,
+        ranges,
+        angles,
+        [0, 1],
+        indptr,
+        indices,
+        free_on_no_return=False,
+        resolution=resolution,
+        n_virtual_beams=36,
+    )
+    assert np.all(virtual > 0)
+    # Node 0 sees its own returns at 2 m (and node 1's cell is no wall for it).
+    assert virtual[0][np.isfinite(virtual[0])].min() > 1.0
+    # Node 1 still sees node 0's returns.
+    assert np.isfinite(virtual[1]).any()
+
+
+@pytest.mark.parametrize("origin", [(0.0, 0.0), (0.025, 0.0), (0.0125, 0.0375)])
+def test_virtual_scans_from_a_cell_boundary_are_positive(origin):
+    # A node on a cell edge or corner of its local grid whose every return is
+    # closer than a cell: no beam may start blocked.
+    from sklearn_gvgplace.multilayer import fuse_virtual_scans
+
+    angles = 2 * np.pi * np.arange(720) / 720
+    ranges = np.full((1, 720), 0.004)
+    virtual = fuse_virtual_scans(
+        np.array([origin]),
+        ranges,
+        angles,
+        [0],
+        np.array([0, 0]),
+        np.array([], dtype=np.int64),
+        free_on_no_return=False,
+        resolution=0.025,
+        n_virtual_beams=360,
+    )
+    assert np.all(virtual > 0)
