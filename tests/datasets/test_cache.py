@@ -242,6 +242,9 @@ FINGERPRINTS = {
     1: {"corridor": "e755197334f28272", "ring": "2689c6a6ff96a9a8"},
     # 2: small patches of unknown cells under GVG nodes are cleared.
     2: {"corridor": "f7b7c2b8e48fcfdd", "ring": "2689c6a6ff96a9a8"},
+    # 3: "doorway" nodes are those within DOORWAY_DEPTH of a door, not only in
+    # the wall gap; from here on the node categories are hashed too.
+    3: {"corridor": "bf5a0bf64f94f54c", "ring": "cad97ceab4f1803c"},
 }
 
 
@@ -253,6 +256,7 @@ def test_generator_version_is_bumped_when_the_buildings_change(style):
     h = hashlib.sha256()
     for a in (np.round(g.positions, 6), g.edges, g.labels, g.grid.data, g.label_raster):
         h.update(np.ascontiguousarray(a).tobytes())
+    h.update("|".join(g.node_attrs["category"].tolist()).encode())
     assert h.hexdigest()[:16] == FINGERPRINTS[_buildings.GENERATOR_VERSION][style], (
         "the generator makes other buildings than before: bump GENERATOR_VERSION "
         "(sklearn_gvgplace/datasets/_synthetic/_buildings.py), so that caches do "

@@ -17,6 +17,7 @@ from sklearn_gvgplace.datasets import (
 from sklearn_gvgplace.datasets._synthetic import _buildings as _synthetic
 from sklearn_gvgplace.datasets._synthetic._floorplan import (
     CORRIDOR,
+    DOORWAY_DEPTH,
     ROOM_TYPES,
     _contacts,
     ensure_classes,
@@ -99,6 +100,28 @@ def test_node_labels_follow_the_label_raster(buildings):
             sel = (kinds == kind) & on_class
             assert np.all(g.labels[sel] == rt.label), kind
         assert set(np.unique(kinds)) <= set(ROOM_TYPES) | {"doorway", "none"}
+
+
+def test_doorway_nodes_are_the_nodes_near_a_door(buildings):
+    """ "doorway" is the zone DOORWAY_DEPTH deep around each wall gap, as the
+    ipa label maps draw it: nodes in a gap and on the floor next to it."""
+    n_doorway = n_nodes = 0
+    for g in buildings:
+        res = g.grid.resolution
+        rows, cols = g.grid.world_to_cell(g.positions)
+        # The wall gaps: free cells of no class (label_raster is 0 there).
+        gap = (g.grid.data == 0) & (g.label_raster == 0)
+        dist = ndimage.distance_transform_edt(~gap) * res
+        doorway = g.node_attrs["category"] == "doorway"
+        near = dist[rows, cols]
+        # Every doorway node lies within half the depth (and a cell) of a
+        # gap; every node in a gap is a doorway node.
+        assert np.all(near[doorway] <= DOORWAY_DEPTH / 2 + 1.5 * res), g.name
+        assert np.all(doorway[near == 0]), g.name
+        n_doorway += doorway.sum()
+        n_nodes += g.n_nodes
+    # More than the wall gaps alone (about 1 %), fewer than a fifth.
+    assert 0.03 < n_doorway / n_nodes < 0.2
 
 
 def test_classes_are_not_separable_by_one_number(buildings):

@@ -72,7 +72,7 @@ _SEED_MAX = np.iinfo(np.int32).max
 #: file on it and serves only files of the current version.
 #: ``tests/datasets/test_cache.py`` holds a fingerprint of a few buildings
 #: that fails when their output changes, as a reminder.
-GENERATOR_VERSION = 2
+GENERATOR_VERSION = 3
 
 
 def _keepouts(plan, k, res):
@@ -428,8 +428,10 @@ def make_office_building(
         furniture, doorways and outside) and the node attributes
         ``"clearance"`` (metres, from the GVG), ``"category"`` (the room kind
         of the node's cell: ``"office"``, ``"lab"``, ``"corridor"``, ...,
-        ``"doorway"`` or ``"none"``) and ``"room"`` (index of the room in the
-        floor plan, -1 for none).
+        ``"doorway"`` or ``"none"``; ``"doorway"`` is the zone 1 m deep across
+        the wall around each door, as the ipa label maps draw doorways, so
+        that it wins over the room kind on the floor next to a door) and
+        ``"room"`` (index of the room in the floor plan, -1 for none).
 
     See Also
     --------
@@ -514,7 +516,7 @@ def make_office_building(
     room = rooms[rows, cols]
     kinds = np.array([s.kind for s in plan.spaces] + ["none"], dtype=object)
     category = kinds[np.where(room >= 0, room, len(plan.spaces))]
-    category[(room < 0) & raster.door_zone[rows, cols]] = "doorway"
+    category[raster.doorway[rows, cols]] = "doorway"
     node_attrs = dict(graph.node_attrs)
     node_attrs["category"] = category.astype(str)
     node_attrs["room"] = room

@@ -15,7 +15,7 @@ along y from its bottom edge. A rectangle ``(i0, j0, i1, j1)`` holds the cells
 ``i0 <= i < i1``, ``j0 <= j < j1``.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import ndimage
@@ -119,6 +119,12 @@ REAL_AREAS = {
 
 SIDES = ("W", "S", "E", "N")
 _OPPOSITE = {"W": "E", "E": "W", "S": "N", "N": "S"}
+
+#: Depth in metres, across the wall, of the zone whose nodes are labelled
+#: "doorway": the door gap and the floor on both sides of it, as the ipa label
+#: maps draw doorways (their doorway regions are 0.9-1.25 m deep, median of
+#: each map; the wall gap alone is 0.1-0.3 m and held 1 % of the nodes).
+DOORWAY_DEPTH = 1.0
 
 
 @dataclass
@@ -643,6 +649,8 @@ class Raster:
     door_zone: np.ndarray  # bool (H, W): door gaps, kept clear of noise
     margin: int  # cells of unknown around the footprint
     specks: np.ndarray | None = None  # bool (H, W): speck cells of the noise
+    # bool (H, W): where a node is labelled "doorway" (see DOORWAY_DEPTH)
+    doorway: np.ndarray | None = None
 
 
 def _slices(rect, shape, margin):
@@ -672,10 +680,15 @@ def rasterise(plan, margin):
         labels[rr, cc] = s.label
         rooms[rr, cc] = k
     door_zone = np.zeros(shape, dtype=bool)
+    doorway = np.zeros(shape, dtype=bool)
+    half_depth = int(round(DOORWAY_DEPTH / (2.0 * plan.resolution)))
     for d in plan.doors:
         rr, cc = _slices(d.rect(), shape, margin)
         free[rr, cc] = True
         door_zone[rr, cc] = True
+        wide = replace(d, depth=max(d.depth, half_depth))
+        rr, cc = _slices(wide.rect(), shape, margin)
+        doorway[rr, cc] = True
     known = np.zeros(shape, dtype=bool)
     for r in plan.footprint:
         rr, cc = _slices(r, shape, margin)
@@ -688,7 +701,7 @@ def rasterise(plan, margin):
     free &= inner
     labels[~free] = 0
     rooms[~free] = -1
-    return Raster(free, known, labels, rooms, door_zone, margin)
+    return Raster(free, known, labels, rooms, door_zone, margin, doorway=doorway & free)
 
 
 def draw_shapes(raster, shapes, resolution):
