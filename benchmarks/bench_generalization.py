@@ -40,6 +40,13 @@ def main(argv=None):
     parser.add_argument("--synthetic", type=int, default=None)
     parser.add_argument("--variety", default="default")
     parser.add_argument("--scale", type=float, default=1.0)
+    parser.add_argument(
+        "--doorway-depth",
+        type=float,
+        default=None,
+        help="make_office_building(doorway_depth=): synthetic doorway zone "
+        "in metres (default: the wall gaps)",
+    )
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
     parser.add_argument(
@@ -73,7 +80,11 @@ def main(argv=None):
     maps = load_real_maps(args.data_dir, random_state=args.seed)
     variety = None if args.variety == "none" else args.variety
     synthetic = make_synthetic_training_set(
-        args.synthetic, variety=variety, scale=args.scale, random_state=args.seed
+        args.synthetic,
+        variety=variety,
+        scale=args.scale,
+        random_state=args.seed,
+        doorway_depth=args.doorway_depth,
     )
     print(
         f"loaded {len(maps)} real maps and {len(synthetic)} synthetic buildings "

@@ -236,15 +236,13 @@ def test_grid_only_graph_round_trips():
 
 
 # Fingerprints of a few buildings at the current GENERATOR_VERSION (exact
-# integer arrays and positions to 1e-6; the scans are left out, their last
-# bits may depend on the platform's libm).
+# integer arrays and positions to 1e-6, and the node categories; the scans
+# are left out, their last bits may depend on the platform's libm).
 FINGERPRINTS = {
     1: {"corridor": "e755197334f28272", "ring": "2689c6a6ff96a9a8"},
-    # 2: small patches of unknown cells under GVG nodes are cleared.
-    2: {"corridor": "f7b7c2b8e48fcfdd", "ring": "2689c6a6ff96a9a8"},
-    # 3: "doorway" nodes are those within DOORWAY_DEPTH of a door, not only in
-    # the wall gap; from here on the node categories are hashed too.
-    3: {"corridor": "bf5a0bf64f94f54c", "ring": "cad97ceab4f1803c"},
+    # 2: small patches of unknown cells under GVG nodes are cleared. (Since
+    # make_office_building(doorway_depth=) the categories are hashed too.)
+    2: {"corridor": "a6a5ca3f3384f458", "ring": "249f1e73644ff6e9"},
 }
 
 

@@ -17,7 +17,6 @@ from sklearn_gvgplace.datasets import (
 from sklearn_gvgplace.datasets._synthetic import _buildings as _synthetic
 from sklearn_gvgplace.datasets._synthetic._floorplan import (
     CORRIDOR,
-    DOORWAY_DEPTH,
     ROOM_TYPES,
     _contacts,
     ensure_classes,
@@ -102,26 +101,30 @@ def test_node_labels_follow_the_label_raster(buildings):
         assert set(np.unique(kinds)) <= set(ROOM_TYPES) | {"doorway", "none"}
 
 
-def test_doorway_nodes_are_the_nodes_near_a_door(buildings):
-    """ "doorway" is the zone DOORWAY_DEPTH deep around each wall gap, as the
-    ipa label maps draw it: nodes in a gap and on the floor next to it."""
-    n_doorway = n_nodes = 0
-    for g in buildings:
-        res = g.grid.resolution
-        rows, cols = g.grid.world_to_cell(g.positions)
-        # The wall gaps: free cells of no class (label_raster is 0 there).
-        gap = (g.grid.data == 0) & (g.label_raster == 0)
-        dist = ndimage.distance_transform_edt(~gap) * res
-        doorway = g.node_attrs["category"] == "doorway"
-        near = dist[rows, cols]
-        # Every doorway node lies within half the depth (and a cell) of a
-        # gap; every node in a gap is a doorway node.
-        assert np.all(near[doorway] <= DOORWAY_DEPTH / 2 + 1.5 * res), g.name
-        assert np.all(doorway[near == 0]), g.name
-        n_doorway += doorway.sum()
-        n_nodes += g.n_nodes
-    # More than the wall gaps alone (about 1 %), fewer than a fifth.
-    assert 0.03 < n_doorway / n_nodes < 0.2
+@pytest.mark.parametrize("style", ["corridor", "ring", "open_lab"])
+def test_doorway_depth_labels_the_zone_around_each_door(style):
+    """``doorway_depth``: the nodes within half the depth of a wall gap are
+    "doorway", more of them than with the gaps alone; nothing else changes."""
+    kwargs = dict(scale=0.5, random_state=3, furniture=1.5)
+    gaps = make_office_building(style, **kwargs)
+    zone = make_office_building(style, doorway_depth=1.0, **kwargs)
+    np.testing.assert_array_equal(zone.positions, gaps.positions)
+    np.testing.assert_array_equal(zone.labels, gaps.labels)
+    np.testing.assert_array_equal(zone.grid.data, gaps.grid.data)
+    res = zone.grid.resolution
+    rows, cols = zone.grid.world_to_cell(zone.positions)
+    # The wall gaps: free cells of no class (label_raster is 0 there).
+    gap = (zone.grid.data == 0) & (zone.label_raster == 0)
+    near = (ndimage.distance_transform_edt(~gap) * res)[rows, cols]
+    in_zone = zone.node_attrs["category"] == "doorway"
+    in_gap = gaps.node_attrs["category"] == "doorway"
+    assert np.all(near[in_zone] <= 0.5 + 1.5 * res)
+    assert np.all(in_zone[in_gap]) and np.all(in_zone[near == 0])
+    assert in_zone.sum() > in_gap.sum()
+    # Outside the zone the room kinds are those of the gaps-only building.
+    np.testing.assert_array_equal(
+        zone.node_attrs["category"][~in_zone], gaps.node_attrs["category"][~in_zone]
+    )
 
 
 def test_classes_are_not_separable_by_one_number(buildings):

@@ -72,7 +72,7 @@ _SEED_MAX = np.iinfo(np.int32).max
 #: file on it and serves only files of the current version.
 #: ``tests/datasets/test_cache.py`` holds a fingerprint of a few buildings
 #: that fails when their output changes, as a reminder.
-GENERATOR_VERSION = 3
+GENERATOR_VERSION = 2
 
 
 def _keepouts(plan, k, res):
@@ -171,6 +171,7 @@ def _generate(
     furniture=1.0,
     artefacts=None,
     room_sizes="uniform",
+    doorway_depth=None,
 ):
     """Floor plan, occupancy grid, label raster and room raster of a building.
 
@@ -190,7 +191,7 @@ def _generate(
     set_walls(plan, rng)
     place_doors(plan, rng)
     margin = max(2, plan.snap(1.0))
-    raster = rasterise(plan, margin)
+    raster = rasterise(plan, margin, doorway_depth)
     # Noise first: bumps belong to the walls, not to the furniture (they would
     # close the gaps between stair steps and stall partitions).
     wall_noise(raster, rng, noise, resolution)
@@ -268,6 +269,7 @@ def _clear_obstacles_under_nodes(grid, labels, raster, positions, params):
         "furniture": [Interval(numbers.Real, 0, 3, closed="both")],
         "artefacts": [Interval(numbers.Real, 0, 1, closed="both"), dict, None],
         "room_sizes": [StrOptions({"uniform", "real"})],
+        "doorway_depth": [Interval(numbers.Real, 0, 5, closed="both"), None],
         "gvg_params": [dict, None],
         "random_state": ["random_state"],
         "name": [str, None],
@@ -288,6 +290,7 @@ def make_office_building(
     furniture=1.0,
     artefacts=None,
     room_sizes="uniform",
+    doorway_depth=None,
     gvg_params=None,
     random_state=None,
     name=None,
@@ -399,6 +402,16 @@ def make_office_building(
         21-27 within 20-30, meeting rooms 20-60 with a tail to 100, labs
         60-130 with a tail to 200; single offices that come out over 24 m^2
         are double offices), so the two classes still overlap.
+    doorway_depth : float or None, default=None
+        Which nodes have the category ``"doorway"`` (class 4 of the room /
+        corridor / doorway label space): None, those in a door's wall gap
+        (0.1-0.3 m deep); a depth in metres, those in a zone that deep
+        across the wall around each gap (and at least the gap), whatever
+        room kind their cell has. The ipa label maps draw doorways about
+        1 m deep (0.9-1.25 m, median of each map); ``doorway_depth=1.0``
+        matches them (7 % of the nodes of the default training buildings
+        against 1.5 % with the gaps). It changes categories only: grids,
+        graphs and the paper-class labels are the same.
     gvg_params : dict, default=None
         Extra keyword arguments of :func:`~sklearn_gvgplace.gvg.extract_gvg`
         (``min_clearance``, ``node_spacing``, ...).
@@ -428,10 +441,8 @@ def make_office_building(
         furniture, doorways and outside) and the node attributes
         ``"clearance"`` (metres, from the GVG), ``"category"`` (the room kind
         of the node's cell: ``"office"``, ``"lab"``, ``"corridor"``, ...,
-        ``"doorway"`` or ``"none"``; ``"doorway"`` is the zone 1 m deep across
-        the wall around each door, as the ipa label maps draw doorways, so
-        that it wins over the room kind on the floor next to a door) and
-        ``"room"`` (index of the room in the floor plan, -1 for none).
+        ``"doorway"`` or ``"none"``; see ``doorway_depth``) and ``"room"``
+        (index of the room in the floor plan, -1 for none).
 
     See Also
     --------
@@ -484,6 +495,7 @@ def make_office_building(
         furniture=furniture,
         artefacts=artefacts,
         room_sizes=room_sizes,
+        doorway_depth=doorway_depth,
     )
     params = dict(gvg_params or {})
     coarse = "min_speck_area" not in params and 2.5 * resolution**2 > 0.01
@@ -516,7 +528,11 @@ def make_office_building(
     room = rooms[rows, cols]
     kinds = np.array([s.kind for s in plan.spaces] + ["none"], dtype=object)
     category = kinds[np.where(room >= 0, room, len(plan.spaces))]
-    category[raster.doorway[rows, cols]] = "doorway"
+    if raster.doorway is None:
+        doorway = (room < 0) & raster.door_zone[rows, cols]
+    else:
+        doorway = raster.doorway[rows, cols]
+    category[doorway] = "doorway"
     node_attrs = dict(graph.node_attrs)
     node_attrs["category"] = category.astype(str)
     node_attrs["room"] = room

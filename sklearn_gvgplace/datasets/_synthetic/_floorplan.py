@@ -120,12 +120,6 @@ REAL_AREAS = {
 SIDES = ("W", "S", "E", "N")
 _OPPOSITE = {"W": "E", "E": "W", "S": "N", "N": "S"}
 
-#: Depth in metres, across the wall, of the zone whose nodes are labelled
-#: "doorway": the door gap and the floor on both sides of it, as the ipa label
-#: maps draw doorways (their doorway regions are 0.9-1.25 m deep, median of
-#: each map; the wall gap alone is 0.1-0.3 m and held 1 % of the nodes).
-DOORWAY_DEPTH = 1.0
-
 
 @dataclass
 class Space:
@@ -649,7 +643,8 @@ class Raster:
     door_zone: np.ndarray  # bool (H, W): door gaps, kept clear of noise
     margin: int  # cells of unknown around the footprint
     specks: np.ndarray | None = None  # bool (H, W): speck cells of the noise
-    # bool (H, W): where a node is labelled "doorway" (see DOORWAY_DEPTH)
+    # bool (H, W): where a node is labelled "doorway" (rasterise's
+    # doorway_depth); None: the wall gaps of door_zone
     doorway: np.ndarray | None = None
 
 
@@ -662,8 +657,13 @@ def _slices(rect, shape, margin):
     return rows, cols
 
 
-def rasterise(plan, margin):
-    """Carve spaces and doors and draw the exterior wall (no furniture yet)."""
+def rasterise(plan, margin, doorway_depth=None):
+    """Carve spaces and doors and draw the exterior wall (no furniture yet).
+
+    ``doorway_depth`` (metres across the wall) gives the raster a ``doorway``
+    zone around each door gap, at least as deep as the gap; None leaves it
+    None (the gaps alone are doorways).
+    """
     ni, nj = plan.size
     shape = (nj + 2 * margin, ni + 2 * margin)
     free = np.zeros(shape, dtype=bool)
@@ -680,15 +680,16 @@ def rasterise(plan, margin):
         labels[rr, cc] = s.label
         rooms[rr, cc] = k
     door_zone = np.zeros(shape, dtype=bool)
-    doorway = np.zeros(shape, dtype=bool)
-    half_depth = int(round(DOORWAY_DEPTH / (2.0 * plan.resolution)))
+    doorway = None if doorway_depth is None else np.zeros(shape, dtype=bool)
     for d in plan.doors:
         rr, cc = _slices(d.rect(), shape, margin)
         free[rr, cc] = True
         door_zone[rr, cc] = True
-        wide = replace(d, depth=max(d.depth, half_depth))
-        rr, cc = _slices(wide.rect(), shape, margin)
-        doorway[rr, cc] = True
+        if doorway is not None:
+            half_depth = int(round(doorway_depth / (2.0 * plan.resolution)))
+            wide = replace(d, depth=max(d.depth, half_depth))
+            rr, cc = _slices(wide.rect(), shape, margin)
+            doorway[rr, cc] = True
     known = np.zeros(shape, dtype=bool)
     for r in plan.footprint:
         rr, cc = _slices(r, shape, margin)
@@ -701,7 +702,9 @@ def rasterise(plan, margin):
     free &= inner
     labels[~free] = 0
     rooms[~free] = -1
-    return Raster(free, known, labels, rooms, door_zone, margin, doorway=doorway & free)
+    if doorway is not None:
+        doorway &= free
+    return Raster(free, known, labels, rooms, door_zone, margin, doorway=doorway)
 
 
 def draw_shapes(raster, shapes, resolution):
