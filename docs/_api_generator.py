@@ -189,6 +189,17 @@ SECTIONS = [
         [("Calibration", ["MapCalibratedClassifierCV", "fit_temperature"])],
     ),
     (
+        "sklearn_gvgplace.semi_supervised",
+        "``sklearn_gvgplace.semi_supervised``: self-training on unlabelled maps",
+        "See :doc:`semi_supervised`.",
+        [
+            (
+                "Self-training",
+                ["ClassBalancedSelfTrainingClassifier", "select_pseudo_labels"],
+            )
+        ],
+    ),
+    (
         "sklearn_gvgplace.model_selection",
         "``sklearn_gvgplace.model_selection``: the paper's protocol",
         "See :doc:`semi_supervised`.",

@@ -27,6 +27,7 @@ from sklearn_gvgplace import (
 from sklearn_gvgplace.baselines import LabeledOnlyClassifier
 from sklearn_gvgplace.calibration import MapCalibratedClassifierCV
 from sklearn_gvgplace.fusion import SemiSupervisedVotingClassifier
+from sklearn_gvgplace.semi_supervised import ClassBalancedSelfTrainingClassifier
 
 # Small and single-threaded: fast, and torch's OpenMP threads only slow tiny
 # problems down on a shared 2-core machine. sort_beams=False: scikit-learn's
@@ -50,6 +51,7 @@ ESTIMATORS = [
     GraphCRFClassifier(LogisticRegression(), pairwise_weight=1.5, cv=None),
     LabeledOnlyClassifier(LogisticRegression()),
     MapCalibratedClassifierCV(LabeledOnlyClassifier(LogisticRegression())),
+    ClassBalancedSelfTrainingClassifier(LabeledOnlyClassifier(LogisticRegression())),
     SemiSupervisedVotingClassifier(
         [
             ("lr", LabeledOnlyClassifier(LogisticRegression())),
@@ -96,6 +98,14 @@ EXPECTED_FAILED_CHECKS = {
     },
     LabeledOnlyClassifier: {"check_classifiers_classes": SEMI_SUPERVISED},
     MapCalibratedClassifierCV: {"check_classifiers_classes": SEMI_SUPERVISED},
+    ClassBalancedSelfTrainingClassifier: {
+        "check_classifiers_classes": SEMI_SUPERVISED,
+        "check_non_transformer_estimators_n_iter": (
+            "n_iter_ counts the pseudo-labelling rounds, and the check's data "
+            "are fully labelled: there is nothing to pseudo-label, n_iter_ is 0 "
+            "(rounds are tested in tests/semi_supervised)."
+        ),
+    },
     SemiSupervisedVotingClassifier: {"check_classifiers_classes": SEMI_SUPERVISED},
     LaserScanFeatures: {"check_estimators_nan_inf": NO_RETURN},
 }
@@ -112,11 +122,17 @@ def test_sklearn_compatible(estimator, check):
 
 def test_every_public_estimator_is_checked():
     import sklearn_gvgplace
-    from sklearn_gvgplace import baselines, calibration, fusion
+    from sklearn_gvgplace import baselines, calibration, fusion, semi_supervised
 
     public = {
         obj
-        for module in (sklearn_gvgplace, baselines, calibration, fusion)
+        for module in (
+            sklearn_gvgplace,
+            baselines,
+            calibration,
+            fusion,
+            semi_supervised,
+        )
         for obj in (getattr(module, name) for name in module.__all__)
         if isinstance(obj, type) and hasattr(obj, "get_params")
     }

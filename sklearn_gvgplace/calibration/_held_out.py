@@ -19,6 +19,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..model_selection._transductive import _hide_labels
 from ..utils._labels import _align_proba_columns, _check_semi_supervised_target
+from ..utils._meta import _ProbaWrapperMixin
 
 __all__ = ["MapCalibratedClassifierCV", "fit_temperature"]
 
@@ -92,7 +93,9 @@ def fit_temperature(proba, y_index):
     return float(np.exp(found.x))
 
 
-class MapCalibratedClassifierCV(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
+class MapCalibratedClassifierCV(
+    _ProbaWrapperMixin, MetaEstimatorMixin, ClassifierMixin, BaseEstimator
+):
     """Probabilities calibrated on maps held out of training.
 
     A place classifier's confidence is only useful to a robot if "0.9"
@@ -268,8 +271,6 @@ class MapCalibratedClassifierCV(MetaEstimatorMixin, ClassifierMixin, BaseEstimat
             self.n_features_in_ = self.estimator_.n_features_in_
         return self
 
-    # Duplicate on purpose: predict_proba and predict document the same
-    # parameters each (numpydoc), as scikit-learn's estimators do.
     def predict_proba(self, X):
         """The estimator's probabilities at the fitted temperature.
 
@@ -287,28 +288,3 @@ class MapCalibratedClassifierCV(MetaEstimatorMixin, ClassifierMixin, BaseEstimat
         proba = np.asarray(self.estimator_.predict_proba(X), dtype=np.float64)
         proba = _align_proba_columns(proba, self.estimator_.classes_, self.classes_)
         return _scaled_proba(proba, self.temperature_)
-
-    def predict(self, X):
-        """The estimator's most probable class (calibration does not move it).
-
-        Parameters
-        ----------
-        X : NodeTable or array-like
-            What the estimator takes.
-
-        Returns
-        -------
-        y_pred : ndarray of shape (n_samples,)
-        """
-        proba = self.predict_proba(X)
-        return self.classes_[proba.argmax(axis=1)]
-
-    def __sklearn_tags__(self):
-        from sklearn.utils import get_tags
-
-        tags = super().__sklearn_tags__()
-        base = get_tags(self.estimator)
-        tags.input_tags = base.input_tags
-        tags.classifier_tags.multi_class = base.classifier_tags.multi_class
-        tags.classifier_tags.poor_score = base.classifier_tags.poor_score
-        return tags

@@ -254,6 +254,11 @@ def _predictions(model, X):
     labels and probabilities, spread down to the layer-1 nodes (the paper's
     per-layer tables).
     """
+    from ..semi_supervised import ClassBalancedSelfTrainingClassifier
+
+    if isinstance(model, ClassBalancedSelfTrainingClassifier):
+        # Its predictions are those of its last round's model, layers too.
+        model = model.estimator_
     last = model[-1] if hasattr(model, "steps") else None
     if hasattr(last, "predict_layer") and len(getattr(last, "estimators_", ())) > 1:
         # The layers are built once and serve the fused and per-layer labels.
@@ -506,6 +511,15 @@ def run_protocols(
     return out
 
 
+def _make_self_training(random_state=0):
+    from .._pipeline import make_gvg_pipeline
+    from ..semi_supervised import ClassBalancedSelfTrainingClassifier
+
+    return ClassBalancedSelfTrainingClassifier(
+        make_gvg_pipeline(random_state=random_state)
+    )
+
+
 def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv=None):
     """The estimators the protocols compare, by name.
 
@@ -516,8 +530,11 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
         ``"paper"`` (:func:`~sklearn_gvgplace.make_paper_pipeline`),
         ``"ensemble"`` (``make_gvg_pipeline(fusion="confidence_tree")``: the
         default's two networks per layer, fused by the paper's Algorithm 2),
-        ``"SPCoGVG"``, ``"SVM"``, ``"AdaBoost"``. None: ``"default"``,
-        ``"SPCoGVG"`` and ``"SVM"``.
+        ``"self-training"`` (the default inside a
+        :class:`~sklearn_gvgplace.semi_supervised.ClassBalancedSelfTrainingClassifier`:
+        one round, half of each class's unlabelled nodes pseudo-labelled; its
+        parameters are ``estimator__<param>``), ``"SPCoGVG"``, ``"SVM"``,
+        ``"AdaBoost"``. None: ``"default"``, ``"SPCoGVG"`` and ``"SVM"``.
     random_state : int, default=0
     params : dict, default=None
         ``set_params`` arguments applied to every estimator that has them
@@ -545,6 +562,7 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
         "default": make_gvg_pipeline,
         "paper": make_paper_pipeline,
         "ensemble": partial(make_gvg_pipeline, ensemble=True, fusion="confidence_tree"),
+        "self-training": _make_self_training,
         "SPCoGVG": make_spcogvg_pipeline,
         "SVM": make_svm_pipeline,
         "AdaBoost": make_adaboost_pipeline,

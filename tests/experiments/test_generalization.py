@@ -24,6 +24,7 @@ from sklearn_gvgplace.experiments import (
     format_protocol_tables,
     load_real_maps,
     make_protocols,
+    protocol_estimators,
     run_protocols,
     score_map,
     summarize_protocols,
@@ -375,6 +376,32 @@ def test_run_protocols_scores_each_layer_of_a_fuser():
         results["predictions"][f"ab|0|{name}|B"] != results["predictions"]["ab|0|lr|B"]
         for name in names[1:]
     )
+
+
+def test_self_training_in_the_protocols_keeps_its_layers():
+    from sklearn_gvgplace.experiments import Fold, Protocol
+    from sklearn_gvgplace.semi_supervised import ClassBalancedSelfTrainingClassifier
+
+    key = "fuse__estimator__ranges__finetune_epochs"
+    named = protocol_estimators(["self-training"], params={f"estimator__{key}": 5})
+    named = named["self-training"]
+    assert isinstance(named, ClassBalancedSelfTrainingClassifier)
+    assert named.estimator.get_params()[key] == 5
+    a = make_office_building("corridor", scale=0.3, random_state=0, name="A")
+    b = make_office_building("loop", scale=0.3, random_state=1, name="B")
+    c = make_office_building("L", scale=0.3, random_state=2, name="C")
+    est = ClassBalancedSelfTrainingClassifier(
+        _cheap_estimator().set_params(gvg__n_layers=2)
+    )
+    # Transductive: B and C unlabelled in training, pseudo-labelled, tested.
+    results = run_protocols(
+        {"st": est},
+        [Protocol("ab", "A to B, C", [Fold(["A"], ["B", "C"], "paper")])],
+        {"A": a, "B": b, "C": c},
+        transductive=True,
+    )
+    names = [r["estimator"] for r in results["protocols"][0]["rows"]]
+    assert sorted(set(names)) == ["st", "st L1", "st L2"]
 
 
 def test_run_protocols_keeps_probabilities_and_the_temperature_of_calibration():
