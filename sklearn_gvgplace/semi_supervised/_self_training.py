@@ -100,8 +100,8 @@ class ClassBalancedSelfTrainingClassifier(
     pseudo_labels_ : ndarray of shape (n_samples,)
         The labels of the last round's fit: ``y`` with the pseudo-labels in
         place of -1 where a row received one.
-    n_pseudo_labeled_ : ndarray of shape (n_iter_,)
-        Rows pseudo-labelled in each round.
+    n_pseudo_labeled_ : ndarray of int
+        Rows pseudo-labelled in each round, one entry per round.
     n_iter_ : int
         Rounds done (``max_iter``, or fewer when no unlabelled row is left).
     n_features_in_ : int
