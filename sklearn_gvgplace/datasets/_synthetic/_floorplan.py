@@ -681,12 +681,13 @@ def rasterise(plan, margin, doorway_depth=None):
         rooms[rr, cc] = k
     door_zone = np.zeros(shape, dtype=bool)
     doorway = None if doorway_depth is None else np.zeros(shape, dtype=bool)
+    if doorway is not None:
+        half_depth = int(round(doorway_depth / (2.0 * plan.resolution)))
     for d in plan.doors:
         rr, cc = _slices(d.rect(), shape, margin)
         free[rr, cc] = True
         door_zone[rr, cc] = True
         if doorway is not None:
-            half_depth = int(round(doorway_depth / (2.0 * plan.resolution)))
             wide = replace(d, depth=max(d.depth, half_depth))
             rr, cc = _slices(wide.rect(), shape, margin)
             doorway[rr, cc] = True
