@@ -476,25 +476,51 @@ class GraphRegularizedSAEClassifier(
             return None
         return weights
 
-    def _fit_hand_features(self, R, rng):
-        """LaserScanFeatures then per-feature quantiles, fitted on all rows."""
+    def _clipped_chunks(self, X):
+        """``(rows, ranges)`` of ``X``, ``_PREDICT_CHUNK`` rows at a time, as
+        float64 clipped to ``max_range``: the fixed layer's input, whose
+        float64 temporaries then stay those of one chunk."""
+        for start in range(0, X.shape[0], _PREDICT_CHUNK):
+            rows = slice(start, start + _PREDICT_CHUNK)
+            yield rows, np.minimum(X[rows], self.max_range, dtype=np.float64)
+
+    def _fit_hand_features(self, X, rng):
+        """LaserScanFeatures then per-feature quantiles, fitted on all rows.
+
+        The features are computed chunk by chunk (they are per scan), so only
+        their 36 columns of all rows are held at once, not float64 ranges.
+        """
         from sklearn.pipeline import Pipeline
         from sklearn.preprocessing import QuantileTransformer
 
         from ..baselines import LaserScanFeatures
 
-        return Pipeline(
-            [
-                ("features", LaserScanFeatures(max_range=self.max_range)),
-                (
-                    "quantiles",
-                    QuantileTransformer(
-                        n_quantiles=min(1000, R.shape[0]),
-                        random_state=int(rng.randint(np.iinfo(np.int32).max)),
-                    ),
-                ),
-            ]
-        ).fit(R)
+        features = None
+        values = []
+        for _, chunk in self._clipped_chunks(X):
+            if features is None:
+                features = LaserScanFeatures(max_range=self.max_range).fit(chunk)
+            values.append(features.transform(chunk))
+        quantiles = QuantileTransformer(
+            n_quantiles=min(1000, X.shape[0]),
+            random_state=int(rng.randint(np.iinfo(np.int32).max)),
+        ).fit(np.concatenate(values))
+        return Pipeline([("features", features), ("quantiles", quantiles)])
+
+    def _input_layer_float32(self, X):
+        """The network's training input, float32, filled chunk by chunk.
+
+        Equal to ``_input_layer`` of the clipped float64 ranges cast to
+        float32, without holding the float64 ranges or fixed layer of all
+        rows: 2 m + 36 float32 values per row at the peak.
+        """
+        F32 = None
+        for rows, chunk in self._clipped_chunks(X):
+            F = self._input_layer(chunk)
+            if F32 is None:
+                F32 = np.empty((X.shape[0], F.shape[1]), dtype=np.float32)
+            F32[rows] = F
+        return F32
 
     def _input_layer(self, R):
         """The network's input of clipped ranges: fixed layer [+ hand features]."""
@@ -544,9 +570,13 @@ class GraphRegularizedSAEClassifier(
             device = torch.device(self.device)
         except (RuntimeError, TypeError) as exc:
             raise ValueError(f"device={self.device!r} is not a torch device.") from exc
-        X, y = validate_data(self, X, y, dtype=np.float64, ensure_all_finite=False)
-        R = check_ranges(X, max_range=self.max_range)
-        n_samples = R.shape[0]
+        # float32 ranges (the layers' features) stay float32: the float64
+        # values the network's input is computed from come chunk by chunk.
+        X, y = validate_data(
+            self, X, y, dtype=[np.float64, np.float32], ensure_all_finite=False
+        )
+        X = check_ranges(X)
+        n_samples = X.shape[0]
 
         unlabelled = unlabeled_mask(y)
         labelled = ~unlabelled
@@ -572,10 +602,9 @@ class GraphRegularizedSAEClassifier(
             int(rng.randint(np.iinfo(np.int32).max))
         )
         self.hand_features_ = (
-            self._fit_hand_features(R, rng) if self.hand_features else None
+            self._fit_hand_features(X, rng) if self.hand_features else None
         )
-        F = self._input_layer(R)
-        del R
+        F = self._input_layer_float32(X)
 
         with _torch_threads(self.torch_num_threads):
             module = SAEModule(F.shape[1], hidden, len(self.classes_))
@@ -587,7 +616,8 @@ class GraphRegularizedSAEClassifier(
             history = {"pretrain_loss": []}
             # Training runs in float32; the first autoencoder and the
             # fine-tuning share this copy of the fixed-layer output.
-            F32 = torch.as_tensor(F, dtype=torch.float32, device=device)
+            F32 = torch.as_tensor(F, device=device)
+            del F
             H = F32
             for i, enc in enumerate(module.encoders):
                 losses = []
@@ -645,8 +675,7 @@ class GraphRegularizedSAEClassifier(
             net.module_.eval()
             self.net_ = net
             self.history_ = history
-
-            proba = self._forward(F)[0]
+            proba = self._forward_chunks(X)[0]
         self.transduction_ = y.copy()
         self.transduction_[unlabelled] = self.classes_[proba[unlabelled].argmax(axis=1)]
         return self
@@ -676,15 +705,16 @@ class GraphRegularizedSAEClassifier(
             ensure_all_finite=False,
             reset=False,
         )
-        R = check_ranges(X, max_range=None)
-        proba = np.empty((R.shape[0], len(self.classes_)))
-        h = np.empty((R.shape[0], self._n_features_out))
+        X = check_ranges(X, max_range=None)
         with _torch_threads(self.torch_num_threads):
-            for start in range(0, R.shape[0], _PREDICT_CHUNK):
-                rows = slice(start, start + _PREDICT_CHUNK)
-                chunk = np.minimum(R[rows], self.max_range, dtype=np.float64)
-                F = self._input_layer(chunk)
-                proba[rows], h[rows] = self._forward(F)
+            return self._forward_chunks(X)
+
+    def _forward_chunks(self, X):
+        """``_forward`` of checked ranges (any float dtype), chunk by chunk."""
+        proba = np.empty((X.shape[0], len(self.classes_)))
+        h = np.empty((X.shape[0], self._n_features_out))
+        for rows, chunk in self._clipped_chunks(X):
+            proba[rows], h[rows] = self._forward(self._input_layer(chunk))
         return proba, h
 
     # Duplicate on purpose: predict_proba and predict document the same

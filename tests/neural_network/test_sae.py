@@ -565,6 +565,45 @@ def test_prediction_in_chunks_equals_one_pass(fitted, monkeypatch):
     np.testing.assert_allclose(clf.transform(X), whole[1], rtol=1e-12)
 
 
+@pytest.mark.parametrize("hand_features", [False, True])
+def test_fit_in_chunks_equals_one_pass_and_float32_input_equals_float64(
+    monkeypatch, hand_features
+):
+    """The training input is built chunk by chunk (memory of one chunk in
+    float64): the same network as from one pass, bit for bit, and float32
+    ranges give the network their float64 values give."""
+    from sklearn_gvgplace.neural_network import _sae
+
+    X, y = make_scans(n=50, m=36)
+    X = X.astype(np.float32)
+    X[::7, :3] = np.inf
+    y = y.copy()
+    y[::3] = -1
+    params = dict(FAST, hand_features=hand_features)
+
+    def fit(X):
+        return GraphRegularizedSAEClassifier(**params).fit(X, y, graph=chain(len(y)))
+
+    whole = fit(X)
+    monkeypatch.setattr(_sae, "_PREDICT_CHUNK", 7)  # 50 rows: 8 chunks
+    chunked = fit(X)
+    as_float64 = fit(X.astype(np.float64))
+    for other in (chunked, as_float64):
+        for (name, a), b in zip(
+            whole.net_.module_.state_dict().items(),
+            other.net_.module_.state_dict().values(),
+        ):
+            assert torch.equal(a, b), name
+        np.testing.assert_array_equal(other.predict_proba(X), whole.predict_proba(X))
+        np.testing.assert_array_equal(other.transduction_, whole.transduction_)
+    if hand_features:
+        rows = np.minimum(X, whole.max_range, dtype=np.float64)
+        np.testing.assert_array_equal(
+            chunked.hand_features_.transform(rows),
+            whole.hand_features_.transform(rows),
+        )
+
+
 # ------------------------------------------------------------- hand features
 def test_hand_features_join_the_input_and_survive_a_model_file(tmp_path):
     from sklearn_gvgplace.baselines import LaserScanFeatures
