@@ -1,10 +1,8 @@
 """MultiLayerGVGTransformer: the paper's multi-layer inputs (Section III-A)."""
 
-from dataclasses import dataclass
 from numbers import Integral, Real
 
 import numpy as np
-from scipy import sparse
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
@@ -19,9 +17,14 @@ from ._virtual_scan import fuse_virtual_scans
 __all__ = ["Layer", "LayeredGraph", "MultiLayerGVGTransformer", "graph_weights"]
 
 
-@dataclass(eq=False)
 class Layer:
     """One layer of a :class:`LayeredGraph` (all arrays indexed by layer node).
+
+    Parameters
+    ----------
+    features, adjacency, completeness, node_index, parent, positions, edges, \
+ranges, angles
+        The attributes below, in this order.
 
     Attributes
     ----------
@@ -40,26 +43,89 @@ class Layer:
         Node positions in metres.
     edges : ndarray of shape (n_edges, 2)
         The layer's edges.
-    ranges, angles : ndarray of shape (n_nodes, n_beams), float32
-        The scans r the next layer is built from (``inf`` = no return) and
-        their absolute beam angles (above layer 1, one row shared by every
-        node, as a broadcast view). The transform computes in float64 and
-        stores them in float32, so the layers take half the memory.
+    ranges : ndarray of shape (n_nodes, n_beams)
+        The scans r the next layer is built from (``inf`` = no return). The
+        transformer's layers hold them as their features plus one bit a beam
+        for "no return" (a return's range is its feature, at every layer),
+        and make the array on first access: a classifier, which reads the
+        features only, never pays 4 bytes a beam and node for them.
+    angles : ndarray of shape (n_nodes, n_beams), float32
+        Absolute beam angles of ``ranges`` (above layer 1, one row shared by
+        every node, as a broadcast view). The transform computes in float64
+        and stores ranges and angles in float32, so the layers take half the
+        memory.
     """
 
-    features: np.ndarray
-    adjacency: sparse.csr_matrix
-    completeness: np.ndarray
-    node_index: np.ndarray
-    parent: np.ndarray | None
-    positions: np.ndarray
-    edges: np.ndarray
-    ranges: np.ndarray
-    angles: np.ndarray
+    def __init__(
+        self,
+        features,
+        adjacency,
+        completeness,
+        node_index,
+        parent,
+        positions,
+        edges,
+        ranges,
+        angles,
+    ):
+        self.features = features
+        self.adjacency = adjacency
+        self.completeness = completeness
+        self.node_index = node_index
+        self.parent = parent
+        self.positions = positions
+        self.edges = edges
+        self.angles = angles
+        self._ranges, self._no_return = ranges, None
+        if ranges is not features:
+            self._no_return = _no_return_bits(features, ranges)
+            if self._no_return is not None:
+                self._ranges = None
+
+    @property
+    def ranges(self):
+        if self._ranges is None:
+            n_beams = self.features.shape[1]
+            no_return = np.unpackbits(self._no_return, axis=1, count=n_beams)
+            self._ranges = np.where(no_return.view(bool), np.inf, self.features)
+            self._ranges = self._ranges.astype(self.features.dtype, copy=False)
+            self._no_return = None
+        return self._ranges
 
     @property
     def n_nodes(self):
         return self.features.shape[0]
+
+    def __repr__(self):
+        return (
+            f"Layer(n_nodes={self.n_nodes}, n_features={self.features.shape[1]}, "
+            f"n_edges={len(self.edges)})"
+        )
+
+
+def _no_return_bits(features, ranges, chunk=4096):
+    """The beams without a return, one bit each (``np.packbits`` by row), when
+    ``ranges`` is exactly ``features`` where finite and ``+inf`` elsewhere;
+    else None. A chunk of rows at a time: no full-size temporaries."""
+    if not (
+        isinstance(features, np.ndarray)
+        and isinstance(ranges, np.ndarray)
+        and features.shape == ranges.shape
+        and features.dtype == ranges.dtype
+        and features.ndim == 2
+        and features.dtype.kind == "f"
+    ):
+        return None
+    n, n_beams = ranges.shape
+    bits = np.empty((n, (n_beams + 7) // 8), dtype=np.uint8)
+    for start in range(0, n, chunk):
+        rows = slice(start, start + chunk)
+        r, f = ranges[rows], features[rows]
+        no_return = r == np.inf
+        if not np.all(no_return | (r == f)):
+            return None
+        bits[rows] = np.packbits(no_return, axis=1)
+    return bits
 
 
 class LayeredGraph:
@@ -416,88 +482,106 @@ class MultiLayerGVGTransformer(
         check_is_fitted(self)
         self._check_table(X)
         n_jobs = 1 if self.n_jobs is None else self.n_jobs
-        offsets = np.concatenate([[0], np.cumsum([g.n_nodes for g in X.graphs])])
-        per_map = parallel_starmap(
-            self._layers_of_map,
-            [(g,) for g in X.graphs],
-            n_jobs=n_jobs,
-            prefer="threads",
+        graphs = X.graphs
+        # The topology of every layer first (cheap): it gives each map's
+        # rows in the joined layers, so the arrays of a map, as it comes, are
+        # copied into place and freed, and the maps' arrays are never all
+        # held at once (nor left as holes in the heap between the joined ones).
+        hierarchies = [self._hierarchy_of_map(g) for g in graphs]
+        sizes = np.array(
+            [
+                [g.n_nodes] + [kept.size for kept, _, _ in h]
+                for g, h in zip(graphs, hierarchies)
+            ],
+            dtype=np.int64,
+        ).reshape(len(graphs), self.n_layers)
+        starts = np.vstack(
+            [np.zeros((1, self.n_layers), np.int64), np.cumsum(sizes, axis=0)]
         )
         # Layer-0 rows follow the table's row order (a permutation of the
         # concatenated maps); higher layers keep the maps' concatenation order.
         row_pos = X._row_pos
         row_of_pos = np.empty_like(row_pos)
         row_of_pos[row_pos] = np.arange(row_pos.size)
-        layers = []
+        n_beams = [graphs[0].scans.shape[1]] + [self.n_virtual_beams] * (
+            self.n_layers - 1
+        )
+        joined = []
         for level in range(self.n_layers):
-            parts = [m[level] for m in per_map]
-            sizes = np.array([p["positions"].shape[0] for p in parts])
-            starts = np.concatenate([[0], np.cumsum(sizes)])
-            node_index = row_of_pos[
-                np.concatenate([p["node_index"] + o for p, o in zip(parts, offsets)])
-            ]
-            edges = np.concatenate(
-                [p["edges"] + s for p, s in zip(parts, starts[:-1])]
-            ).reshape(-1, 2)
-            parent = None
-            if level < self.n_layers - 1:
-                next_starts = np.concatenate(
-                    [
-                        [0],
-                        np.cumsum(
-                            [m[level + 1]["positions"].shape[0] for m in per_map]
-                        ),
-                    ]
+            n = int(starts[-1, level])
+            joined.append(
+                {
+                    "features": np.empty((n, n_beams[level]), np.float32),
+                    "ranges": np.empty((n, n_beams[level]), np.float32),
+                    "angles": np.empty((n, n_beams[level]), np.float32)
+                    if level == 0
+                    else None,
+                    "completeness": np.empty(n),
+                    "positions": np.empty((n, 2)),
+                    "node_index": np.empty(n, np.int64),
+                    "parent": np.empty(n, np.int64)
+                    if level < self.n_layers - 1
+                    else None,
+                    "edges": [],
+                    "weights": [],
+                }
+            )
+        per_map = parallel_starmap(
+            self._layers_of_map,
+            zip(graphs, hierarchies),
+            n_jobs=n_jobs,
+            prefer="threads",
+            return_as="generator",
+        )
+        for m, levels in enumerate(per_map):
+            for level, part in enumerate(levels):
+                out = joined[level]
+                lo = starts[m, level]
+                local = np.arange(lo, lo + sizes[m, level])
+                # Where the map's nodes go: their rows at layer 0, the
+                # concatenation order above.
+                dest = row_of_pos[local] if level == 0 else local
+                for key in (
+                    "features",
+                    "ranges",
+                    "angles",
+                    "completeness",
+                    "positions",
+                ):
+                    block = part.pop(key)
+                    if out[key] is not None:
+                        out[key][dest] = block
+                out["node_index"][dest] = row_of_pos[part["node_index"] + starts[m, 0]]
+                if out["parent"] is not None:
+                    out["parent"][dest] = part["parent"] + starts[m, level + 1]
+                edges = part["edges"].reshape(-1, 2) + lo
+                out["edges"].append(row_of_pos[edges] if level == 0 else edges)
+                out["weights"].append(part["weights"])
+            del levels
+        layers = []
+        for out in joined:
+            n = out["features"].shape[0]
+            edges = np.concatenate(out["edges"]).reshape(-1, 2)
+            angles = out["angles"]
+            if angles is None:
+                # Every node above layer 1 has the same beam angles: one row
+                # as a view costs nothing, not 4 bytes a beam and node.
+                angles = np.broadcast_to(
+                    self._virtual_angles().astype(np.float32), out["ranges"].shape
                 )
-                parent = np.concatenate(
-                    [p["parent"] + s for p, s in zip(parts, next_starts[:-1])]
-                )
-            # One field at a time, each map's array freed once copied: on one
-            # big map the per-map arrays and the joined ones are never all
-            # held at once.
-            fields = {}
-            for key in (
-                "features",
-                "completeness",
-                "positions",
-                "ranges",
-                "angles",
-                "weights",
-            ):
-                blocks = [p.pop(key) for p in parts]
-                if key == "angles" and level > 0:
-                    # Every node above layer 1 has the same beam angles: one
-                    # row as a view costs nothing, not 4 bytes a beam and node.
-                    blocks = np.broadcast_to(
-                        self._virtual_angles().astype(np.float32),
-                        fields["ranges"].shape,
-                    )
-                else:
-                    blocks = np.concatenate(blocks)
-                fields[key] = blocks
-            weights = fields.pop("weights")
-            order = slice(None)
-            if level == 0:
-                # Put layer 0 in row order; the next layer's parents follow.
-                order = row_pos
-                node_index = node_index[order]
-                edges = row_of_pos[edges]
-                if parent is not None:
-                    parent = parent[order]
-            for key in fields:
-                fields[key] = fields[key][order]
-            n = fields["features"].shape[0]
             layers.append(
                 Layer(
-                    features=fields["features"],
-                    adjacency=symmetric_csr(n, edges[:, 0], edges[:, 1], weights),
-                    completeness=fields["completeness"],
-                    node_index=node_index.astype(np.int64),
-                    parent=parent,
-                    positions=fields["positions"],
+                    features=out["features"],
+                    adjacency=symmetric_csr(
+                        n, edges[:, 0], edges[:, 1], np.concatenate(out["weights"])
+                    ),
+                    completeness=out["completeness"],
+                    node_index=out["node_index"],
+                    parent=out["parent"],
+                    positions=out["positions"],
                     edges=edges,
-                    ranges=fields["ranges"],
-                    angles=fields["angles"],
+                    ranges=out["ranges"],
+                    angles=angles,
                 )
             )
         return LayeredGraph(layers, X.map_ids)
@@ -535,8 +619,19 @@ class MultiLayerGVGTransformer(
         """Angles of the virtual beams, evenly over 360 degrees from 0."""
         return 2 * np.pi * np.arange(self.n_virtual_beams) / self.n_virtual_beams
 
-    def _layers_of_map(self, graph):
-        """Per-layer arrays of one map (indices local to the map)."""
+    def _hierarchy_of_map(self, graph):
+        """``coarsen_graph``'s (kept, parent, next_edges) of each step."""
+        steps = []
+        n, edges = graph.n_nodes, graph.edges
+        for _ in range(1, self.n_layers):
+            kept, parent, edges = coarsen_graph(n, edges)
+            steps.append((kept, parent, edges))
+            n = kept.size
+        return steps
+
+    def _layers_of_map(self, graph, hierarchy):
+        """Per-layer arrays of one map (indices local to the map), on the
+        layers' topology ``hierarchy`` (from ``_hierarchy_of_map``)."""
         max_range = float(self.max_range)
         ranges = np.where(graph.scans <= max_range, graph.scans, np.inf)
         angles = graph.headings[:, None] + graph.beam_angles[None, :]
@@ -554,7 +649,7 @@ class MultiLayerGVGTransformer(
         for depth in range(1, self.n_layers):
             below = levels[-1]
             n = below["positions"].shape[0]
-            kept, parent, next_edges = coarsen_graph(n, below["edges"])
+            kept, parent, next_edges = hierarchy[depth - 1]
             below["parent"] = parent
             indptr, indices = neighbor_lists(
                 n, below["edges"], positions=below["positions"], radius=radii[depth - 1]

@@ -10,6 +10,7 @@ from sklearn.pipeline import Pipeline
 
 from sklearn_gvgplace import NodeTable, PlaceGraph
 from sklearn_gvgplace.multilayer import (
+    Layer,
     LayeredGraph,
     MultiLayerGVGTransformer,
     coarsen_graph,
@@ -232,6 +233,100 @@ def test_rows_in_any_order_keep_alignment():
         a_got = perm[got.layers[level].node_index[got.ancestors(level)]]
         np.testing.assert_array_equal(a_got, a_ref)
     np.testing.assert_array_equal(got.layer_labels(Xp.labels, 0), Xp.labels)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(graphs(max_nodes=10), min_size=1, max_size=3),
+    st.integers(1, 3),
+    st.integers(0, 2**32 - 1),
+)
+def test_joined_layers_are_each_maps_layers_in_row_order(maps, n_layers, seed):
+    """The table's layers are every map's own layers, joined: layer 0 in the
+    table's row order (any permutation), the layers above map after map."""
+    table = NodeTable.from_graphs(maps)
+    perm = np.random.default_rng(seed).permutation(len(table))
+    X = table[perm]
+    trans = MultiLayerGVGTransformer(n_layers=n_layers)
+    got = trans.fit_transform(X)
+    # The table's maps (sub-graphs in the table's node order) one by one.
+    own = [trans.fit_transform(NodeTable.from_graphs([g])) for g in X.graphs]
+    # Row of the table of each map's node, in the maps' concatenation order.
+    offsets = np.cumsum([0] + [g.n_nodes for g in X.graphs])
+    row_of = np.empty(len(X), dtype=np.int64)
+    row_of[X._row_pos] = np.arange(len(X))
+    for level in range(n_layers):
+        layer = got.layers[level]
+        parts = [o.layers[level] for o in own]
+        starts = np.cumsum([0] + [p.n_nodes for p in parts])
+        dest = np.concatenate(
+            [
+                row_of[o + np.arange(p.n_nodes)]
+                if level == 0
+                else s + np.arange(p.n_nodes)
+                for p, o, s in zip(parts, offsets, starts)
+            ]
+        )
+        for key in ("features", "ranges", "angles", "completeness", "positions"):
+            joined = np.concatenate([getattr(p, key) for p in parts])
+            np.testing.assert_array_equal(getattr(layer, key)[dest], joined, key)
+        # Node index: the table row of each node's layer-1 node.
+        np.testing.assert_array_equal(
+            layer.node_index[dest],
+            np.concatenate([row_of[o + p.node_index] for p, o in zip(parts, offsets)]),
+        )
+        if level + 1 < n_layers:
+            up = np.cumsum([0] + [o.layers[level + 1].n_nodes for o in own])
+            np.testing.assert_array_equal(
+                layer.parent[dest],
+                np.concatenate([p.parent + u for p, u in zip(parts, up)]),
+            )
+        else:
+            assert layer.parent is None
+        # The same weighted edges, between the same nodes.
+        expected = np.zeros((layer.n_nodes, layer.n_nodes))
+        for p, lo in zip(parts, starts):
+            idx = dest[lo : lo + p.n_nodes]
+            expected[np.ix_(idx, idx)] = p.adjacency.toarray()
+        np.testing.assert_array_equal(layer.adjacency.toarray(), expected)
+
+
+def test_layer_ranges_are_held_as_bits_and_made_on_first_access():
+    features = np.array([[1, 2, 30, 5], [3, 30, 4, 30]], dtype=np.float32)
+    ranges = np.where(features == 30, np.inf, features).astype(np.float32)
+    ranges[1, 3] = 30.0  # a return at exactly the sensor's range
+
+    def layer(ranges):
+        return Layer(
+            features=features,
+            adjacency=None,
+            completeness=np.ones(2),
+            node_index=np.arange(2),
+            parent=None,
+            positions=np.zeros((2, 2)),
+            edges=np.empty((0, 2), dtype=np.int64),
+            ranges=ranges,
+            angles=features,
+        )
+
+    compact = layer(ranges)
+    assert compact._ranges is None and compact._no_return.nbytes == 2
+    out = compact.ranges
+    assert out.dtype == np.float32
+    np.testing.assert_array_equal(out, ranges)
+    assert compact.ranges is out  # made once
+    # A finite range that is not its feature cannot be rebuilt: kept as given.
+    other = ranges.copy()
+    other[0, 0] = 1.5
+    assert layer(other).ranges is other
+    float64 = ranges.astype(np.float64)
+    assert layer(float64).ranges is float64
+    # The transformer's layers are all held compactly.
+    from sklearn_gvgplace.datasets import make_office_building
+
+    X = NodeTable.from_graphs([make_office_building(scale=0.3, random_state=0)])
+    layered = MultiLayerGVGTransformer(n_layers=3).fit_transform(X)
+    assert all(level._ranges is None for level in layered.layers)
 
 
 def test_bad_input_and_api():
