@@ -123,13 +123,32 @@ class _GraphEdges:
             )
             pos[index] = torch.arange(index.numel(), device=self.rows.device)
             r, c = pos[self.rows], pos[self.cols]
-            inside = (r >= 0) & (c >= 0)
-            rows, cols, weights = r[inside], c[inside], self.weights[inside]
-            if rows.numel() == 0:
-                return h.sum() * 0.0
-            A_csr, degree = _symmetrised_csr(rows, cols, weights, h.shape[0])
+            inside = torch.nonzero((r >= 0) & (c >= 0)).flatten()
+            return self.weighted_sum_of_edges(h, r[inside], c[inside], inside)
         if rows.numel() == 0:
             return h.sum() * 0.0
+        return _GraphTerm.apply(h, rows, cols, weights, A_csr, degree)
+
+    def weighted_sum_of_edges(self, h, rows, cols, edges):
+        """``sum s_ij ||h_i - h_j||^2`` over some of the edges, between rows of h.
+
+        Parameters
+        ----------
+        h : torch.Tensor of shape (n_rows, d)
+            Hidden features of a batch.
+        rows, cols : torch.Tensor of shape (n,)
+            The edges' ends, as rows of ``h``.
+        edges : torch.Tensor of shape (n,)
+            Their ids among the graph's stored entries (for the weights).
+
+        Returns
+        -------
+        total : torch.Tensor (0-d)
+        """
+        if rows.numel() == 0:
+            return h.sum() * 0.0
+        weights = self.weights[edges]
+        A_csr, degree = _symmetrised_csr(rows, cols, weights, h.shape[0])
         return _GraphTerm.apply(h, rows, cols, weights, A_csr, degree)
 
 

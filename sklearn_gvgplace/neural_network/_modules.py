@@ -159,6 +159,15 @@ class NeighborhoodBatchIterator:
         members = np.argsort(component, kind="stable")
         starts = np.searchsorted(component[members], np.arange(n_components + 1))
         self._components = [members[a:b] for a, b in zip(starts[:-1], starts[1:])]
+        # Each component's own adjacency (its nodes are increasing, so local
+        # indices keep the order of the global ones): a breadth-first search
+        # costs the component's size, not n. On the whole graph, scipy's
+        # search allocates and returns n-long arrays for every component,
+        # O(n x components) time and memory an epoch.
+        self._component_adjacency = [
+            self._adjacency[nodes][:, nodes] if nodes.size > 1 else None
+            for nodes in self._components
+        ]
 
     def __len__(self):
         return -(-len(self.dataset) // self.batch_size)
@@ -170,27 +179,46 @@ class NeighborhoodBatchIterator:
         parts = []
         for c in rng.permutation(len(self._components)):
             nodes = self._components[c]
-            root = nodes[rng.integers(nodes.size)]
+            root = rng.integers(nodes.size)
             if nodes.size == 1:
                 parts.append(nodes)
             else:
-                parts.append(
-                    breadth_first_order(self._adjacency, root, directed=False)[0]
+                local = breadth_first_order(
+                    self._component_adjacency[c],
+                    root,
+                    directed=False,
+                    return_predecessors=False,
                 )
+                parts.append(nodes[local])
         return np.concatenate(parts) if parts else np.empty(0, dtype=np.int64)
 
     def __iter__(self):
         order = self._epoch_order()
+        b = self.batch_size
         batch_of = np.empty(order.size, dtype=np.int64)
-        batch_of[order] = np.arange(order.size) // self.batch_size
-        inside = batch_of[self._rows] == batch_of[self._cols]
+        batch_of[order] = np.arange(order.size) // b
+        edge_batch = batch_of[self._rows]
+        inside = edge_batch == batch_of[self._cols]
         within = float(self._weights[inside].sum())
         scale = self._total / within if within > 0 else 0.0
+        # Each batch's own edges, found once an epoch (O(n + E)), not by
+        # every batch scanning all n rows and E edges: in the graph's edge
+        # order, with both ends as positions in the batch.
+        position = np.empty(order.size, dtype=np.int64)
+        position[order] = np.arange(order.size) % b
+        edges = np.flatnonzero(inside)
+        edges = edges[np.argsort(edge_batch[edges], kind="stable")]
+        bounds = np.searchsorted(edge_batch[edges], np.arange(len(self) + 1))
         ds = self.dataset
         scale = torch.tensor(scale, dtype=torch.float64)
-        for start in range(0, order.size, self.batch_size):
-            index = torch.as_tensor(order[start : start + self.batch_size])
-            yield ds.X[index], (ds.y[index], ds.index[index], scale)
+        for k, start in enumerate(range(0, order.size, b)):
+            index = torch.as_tensor(order[start : start + b])
+            own = edges[bounds[k] : bounds[k + 1]]
+            batch_edges = tuple(
+                torch.as_tensor(a)
+                for a in (position[self._rows[own]], position[self._cols[own]], own)
+            )
+            yield ds.X[index], (ds.y[index], ds.index[index], scale, batch_edges)
 
 
 class ReconstructionLoss(nn.Module):
@@ -240,6 +268,8 @@ class FineTuneLoss(nn.Module):
         # carry their epoch's graph scale (NeighborhoodBatchIterator).
         target, index = y_true[0], y_true[1]
         batch_scale = y_true[2] if len(y_true) > 2 else None
+        # (rows, cols, edge ids) of the batch's own edges, batch positions.
+        batch_edges = y_true[3] if len(y_true) > 3 else None
         labelled = target >= 0
         if bool(labelled.any()):
             weight = self.class_weight
@@ -274,6 +304,10 @@ class FineTuneLoss(nn.Module):
             b = h.shape[0]
             if b == n:
                 graph_loss = self.graph.weighted_sum(h)
+            elif batch_edges is not None:
+                graph_loss = batch_scale.to(h.dtype) * self.graph.weighted_sum_of_edges(
+                    h, *batch_edges
+                )
             elif batch_scale is not None:
                 graph_loss = batch_scale.to(h.dtype) * self.graph.weighted_sum(h, index)
             elif b > 1:

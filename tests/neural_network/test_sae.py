@@ -503,18 +503,25 @@ def test_neighborhood_batches_cover_every_row_once_with_the_epoch_scale(case):
     for _ in range(2):  # two epochs, two orders
         batches = list(it)
         assert len(batches) == len(it)
-        rows = np.concatenate([idx.numpy() for _, (_, idx, _) in batches])
+        rows = np.concatenate([idx.numpy() for _, (_, idx, *_) in batches])
         assert sorted(rows.tolist()) == list(range(n))
-        assert all(len(idx) <= batch_size for _, (_, idx, _) in batches)
+        assert all(len(idx) <= batch_size for _, (_, idx, *_) in batches)
         batch_of = np.empty(n, dtype=int)
-        for k, (_, (_, idx, _)) in enumerate(batches):
+        for k, (_, (_, idx, *_)) in enumerate(batches):
             batch_of[idx.numpy()] = k
         upper = sp.triu(S, k=1).tocoo()
         within = upper.data[batch_of[upper.row] == batch_of[upper.col]].sum()
         expected = upper.data.sum() / within if within > 0 else 0.0
-        for X, (_, idx, scale) in batches:
+        ends = it._rows, it._cols  # the graph's stored entries
+        for X, (_, idx, scale, (r, c, own)) in batches:
             np.testing.assert_array_equal(X[:, 0].numpy(), idx.numpy())
             assert float(scale) == pytest.approx(expected)
+            # The batch's own edges: every entry with both ends in it, in
+            # the graph's order, their ends as positions in the batch.
+            here = np.isin(ends[0], idx.numpy()) & np.isin(ends[1], idx.numpy())
+            np.testing.assert_array_equal(own.numpy(), np.flatnonzero(here))
+            np.testing.assert_array_equal(idx.numpy()[r.numpy()], ends[0][here])
+            np.testing.assert_array_equal(idx.numpy()[c.numpy()], ends[1][here])
 
 
 def test_neighborhood_batches_keep_most_edges_of_a_corridor():
@@ -526,7 +533,7 @@ def test_neighborhood_batches_keep_most_edges_of_a_corridor():
     assert 1.0 <= scale <= 999 / 980
     # a random batch of 50 of 1000 nodes would hold ~ 2.5 of the edges
     inside = sum(
-        int(np.isin(idx.numpy() + 1, idx.numpy()).sum()) for _, (_, idx, _) in batches
+        int(np.isin(idx.numpy() + 1, idx.numpy()).sum()) for _, (_, idx, *_) in batches
     )
     assert inside >= 980
 
