@@ -150,11 +150,11 @@ class NeighborhoodBatchIterator:
         weights = graph.weights.double().cpu().numpy()
         self._rows, self._cols, self._weights = rows, cols, weights
         self._total = float(weights.sum())
-        self._adjacency = sp.csr_array(
+        adjacency = sp.csr_array(
             (np.ones(2 * rows.size), (np.r_[rows, cols], np.r_[cols, rows])),
             shape=(n, n),
         )
-        n_components, component = connected_components(self._adjacency, directed=False)
+        n_components, component = connected_components(adjacency, directed=False)
         # The rows of each component, fixed for the whole fit.
         members = np.argsort(component, kind="stable")
         starts = np.searchsorted(component[members], np.arange(n_components + 1))
@@ -165,7 +165,7 @@ class NeighborhoodBatchIterator:
         # search allocates and returns n-long arrays for every component,
         # O(n x components) time and memory an epoch.
         self._component_adjacency = [
-            self._adjacency[nodes][:, nodes] if nodes.size > 1 else None
+            adjacency[nodes][:, nodes] if nodes.size > 1 else None
             for nodes in self._components
         ]
 
