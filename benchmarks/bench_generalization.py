@@ -47,6 +47,15 @@ def main(argv=None):
         help="make_office_building(doorway_depth=): synthetic doorway zone "
         "in metres (default: the wall gaps)",
     )
+    parser.add_argument(
+        "--furniture-range",
+        type=float,
+        nargs=2,
+        default=None,
+        metavar=("LOW", "HIGH"),
+        help="make_buildings(furniture_range=): the furnished synthetic "
+        "buildings' furniture densities (default: the generator's, 0.25 to 3)",
+    )
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
     parser.add_argument(
@@ -85,6 +94,11 @@ def main(argv=None):
         scale=args.scale,
         random_state=args.seed,
         doorway_depth=args.doorway_depth,
+        **(
+            {}
+            if args.furniture_range is None
+            else {"furniture_range": tuple(args.furniture_range)}
+        ),
     )
     print(
         f"loaded {len(maps)} real maps and {len(synthetic)} synthetic buildings "

@@ -364,6 +364,19 @@ class MultiLayerGVGTransformer(
         layer l+1 fuses layer l's already fused scans, the reach of layer l is
         about the sum of the radii below it. One value per coarsening step, or
         one for all.
+    map_scale : float, default=None
+        Scale-robust inputs. With None (the paper), every layer's ranges are
+        in metres as measured. With a length s in metres, each map's ranges
+        (every layer's, after the fusion, which stays in metres) are
+        multiplied by s / m, where m is the median over the map's nodes of
+        their own scan's median return: every map then reads as a building
+        whose typical range is s, so a building with wider corridors and
+        larger rooms than the training buildings is seen at their scale.
+        Sizes within a map keep their ratios. Returns beyond ``max_range``
+        after the scaling become beams without a return; the graph weights
+        of eq. 7 are computed in metres, before it. The factor depends on
+        the map alone, so a map is scaled the same in training and when it
+        is labelled later.
     n_jobs : int, default=None
         Maps are independent: they run in parallel threads (the numba kernels
         release the GIL). ``None`` means 1, -1 all cores.
@@ -405,6 +418,7 @@ class MultiLayerGVGTransformer(
             "array-like",
             None,
         ],
+        "map_scale": [Interval(Real, 0, None, closed="neither"), None],
         "n_jobs": [Integral, None],
     }
 
@@ -422,6 +436,7 @@ class MultiLayerGVGTransformer(
         p_hit=P_HIT,
         p_miss=P_MISS,
         fusion_radius=None,
+        map_scale=None,
         n_jobs=None,
     ):
         self.n_layers = n_layers
@@ -435,6 +450,7 @@ class MultiLayerGVGTransformer(
         self.p_hit = p_hit
         self.p_miss = p_miss
         self.fusion_radius = fusion_radius
+        self.map_scale = map_scale
         self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
@@ -633,6 +649,7 @@ class MultiLayerGVGTransformer(
         """Per-layer arrays of one map (indices local to the map), on the
         layers' topology ``hierarchy`` (from ``_hierarchy_of_map``)."""
         max_range = float(self.max_range)
+        factor = self._map_scale_factor(graph)
         ranges = np.where(graph.scans <= max_range, graph.scans, np.inf)
         angles = graph.headings[:, None] + graph.beam_angles[None, :]
         level = {
@@ -683,13 +700,40 @@ class MultiLayerGVGTransformer(
                     "angles": self._virtual_angles(),
                 }
             )
-            self._store_level(below)
-        self._store_level(levels[-1])
+            self._store_level(below, factor, first=depth == 1)
+        self._store_level(levels[-1], factor, first=self.n_layers == 1)
         return levels
 
-    def _store_level(self, level):
+    def _map_scale_factor(self, graph):
+        """The factor ``map_scale`` multiplies a map's ranges by.
+
+        Parameters
+        ----------
+        graph : PlaceGraph
+            One map, with its scans.
+
+        Returns
+        -------
+        factor : float
+            ``map_scale / m``, m the median over the map's nodes of their
+            scan's median return (a range at most ``max_range``); 1.0 with
+            ``map_scale=None`` or when no beam of the map has a return.
+        """
+        if self.map_scale is None:
+            return 1.0
+        scans = np.asarray(graph.scans, dtype=np.float64)
+        returns = np.where(scans <= float(self.max_range), scans, np.nan)
+        seen = ~np.all(np.isnan(returns), axis=1)
+        if not seen.any():
+            return 1.0
+        typical = float(np.median(np.nanmedian(returns[seen], axis=1)))
+        # A map whose every return is at 0 m has no scale to read.
+        return float(self.map_scale) / typical if typical > 0 else 1.0
+
+    def _store_level(self, level, factor, *, first):
         """Once the next layer is fused from it: eq. 7's weights from the
-        float64 features, then float32 arrays (half the memory per node)."""
+        float64 features, the map's scale factor on the ranges, then float32
+        arrays (half the memory per node)."""
         level["weights"] = _edge_weights(
             level["edges"],
             level["positions"],
@@ -700,5 +744,17 @@ class MultiLayerGVGTransformer(
             min_distance=self.min_distance,
             min_feature_distance=self.min_feature_distance,
         )
+        if factor != 1.0:
+            max_range = float(self.max_range)
+            scaled = level["ranges"] * factor
+            returns = scaled <= max_range
+            level["ranges"] = np.where(returns, scaled, np.inf)
+            if first:
+                # A layer-1 beam without a return reads max_range, as unscaled.
+                level["features"] = np.where(returns, scaled, max_range)
+            else:
+                # Above layer 1 the missing beams are interpolated from the
+                # returns: scaled with them.
+                level["features"] = np.minimum(level["features"] * factor, max_range)
         for key in ("features", "ranges", "angles"):
             level[key] = level[key].astype(np.float32)

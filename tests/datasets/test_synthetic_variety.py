@@ -18,7 +18,10 @@ from sklearn_gvgplace.datasets import (
     make_buildings,
     make_office_building,
 )
-from sklearn_gvgplace.datasets._synthetic._buildings import _generate
+from sklearn_gvgplace.datasets._synthetic._buildings import (
+    _generate,
+    _realistic_params,
+)
 from sklearn_gvgplace.datasets._synthetic._floorplan import (
     CORRIDOR,
     GROUP,
@@ -200,6 +203,46 @@ def test_kwargs_override_the_variety():
         3, scale=0.25, variety="realistic", random_state=1, resolution=0.05
     )
     assert {g.grid.resolution for g in gs} == {0.05}
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 2),
+    low=st.floats(0.0, 3.0),
+    width=st.floats(0.0, 3.0),
+)
+def test_furniture_range_bounds_the_drawn_density_and_nothing_else(seed, low, width):
+    high = low + width
+    default_style, default = _realistic_params(seed, 1.0)
+    style, params = _realistic_params(seed, 1.0, (low, high))
+    assert style == default_style
+    furniture = params.pop("furniture")
+    assert furniture == 0.0 or low <= furniture <= high
+    # Empty one time in ten whatever the range: the same buildings are empty.
+    default_furniture = default.pop("furniture")
+    if low > 0:
+        assert (furniture == 0.0) == (default_furniture == 0.0)
+    assert params == default
+
+
+def test_furniture_range_feeds_the_realistic_draw():
+    kwargs = dict(scale=0.25, variety="realistic", random_state=2)
+    empty = make_buildings(2, furniture_range=(0.0, 0.0), **kwargs)
+    for a, b in zip(empty, make_buildings(2, furniture=0.0, **kwargs)):
+        _same(a, b)
+    for a, b in zip(
+        make_buildings(2, **kwargs),
+        make_buildings(2, furniture_range=(0.25, 3.0), **kwargs),
+    ):
+        _same(a, b)
+
+
+@pytest.mark.parametrize(
+    "bad", [(1.0,), (2.0, 1.0), (-0.5, 1.0), (0.0, np.inf), (np.nan, 1.0), "ab"]
+)
+def test_furniture_range_is_validated(bad):
+    with pytest.raises(ValueError, match="furniture_range"):
+        make_buildings(1, variety="realistic", furniture_range=bad)
 
 
 def test_variety_styles_cycles_all_styles():

@@ -240,14 +240,18 @@ def test_rows_in_any_order_keep_alignment():
     st.lists(graphs(max_nodes=10), min_size=1, max_size=3),
     st.integers(1, 3),
     st.integers(0, 2**32 - 1),
+    st.sampled_from([None, 2.0]),
 )
-def test_joined_layers_are_each_maps_layers_in_row_order(maps, n_layers, seed):
+def test_joined_layers_are_each_maps_layers_in_row_order(
+    maps, n_layers, seed, map_scale
+):
     """The table's layers are every map's own layers, joined: layer 0 in the
-    table's row order (any permutation), the layers above map after map."""
+    table's row order (any permutation), the layers above map after map; with
+    ``map_scale``, each map scaled by its own factor."""
     table = NodeTable.from_graphs(maps)
     perm = np.random.default_rng(seed).permutation(len(table))
     X = table[perm]
-    trans = MultiLayerGVGTransformer(n_layers=n_layers)
+    trans = MultiLayerGVGTransformer(n_layers=n_layers, map_scale=map_scale)
     got = trans.fit_transform(X)
     # The table's maps (sub-graphs in the table's node order) one by one.
     own = [trans.fit_transform(NodeTable.from_graphs([g])) for g in X.graphs]
@@ -404,6 +408,73 @@ def test_fusion_radius_widens_the_receptive_field():
         # More scans in each local grid: more of every virtual scan hits.
         assert wide.completeness(level).mean() > paper.completeness(level).mean()
         assert np.all(np.isfinite(wide.features(level)))
+
+
+def _scaled_map(g, k):
+    """The same map k times as large: positions and ranges times k."""
+    return PlaceGraph(g.positions * k, g.edges, scans=g.scans * k, headings=g.headings)
+
+
+@settings(max_examples=40, deadline=None)
+@given(graphs(max_nodes=12), st.floats(0.3, 3.0), st.floats(0.5, 4.0))
+def test_map_scale_reads_every_map_at_the_same_scale(g, k, reference):
+    """Layer 1 of a map and of the same map k times as large are equal under
+    ``map_scale``; each map's typical range becomes the reference; beams
+    without a return still read ``max_range``; the graph weights stay those
+    of the map in metres; ratios of ranges within the map are kept."""
+    trans = MultiLayerGVGTransformer(n_layers=2, map_scale=reference)
+    small = trans.fit_transform(NodeTable.from_graphs([g]))
+    large = trans.fit_transform(NodeTable.from_graphs([_scaled_map(g, k)]))
+    metres = MultiLayerGVGTransformer(n_layers=2).fit_transform(
+        NodeTable.from_graphs([g])
+    )
+    # The random scans return at most 8 m: with a reference of 4 m, no
+    # return is scaled past max_range here.
+    np.testing.assert_allclose(
+        large.features(0), small.features(0), rtol=1e-5, atol=1e-5
+    )
+    ranges = small.layers[0].ranges
+    no_return = ~np.isfinite(g.scans)
+    np.testing.assert_array_equal(np.isinf(ranges), no_return)
+    np.testing.assert_array_equal(small.features(0)[no_return], trans.max_range)
+    seen = ~no_return.all(axis=1)
+    typical = np.median(np.nanmedian(np.where(no_return, np.nan, ranges)[seen], axis=1))
+    np.testing.assert_allclose(typical, reference, rtol=1e-5)
+    factor = reference / np.median(
+        np.nanmedian(np.where(no_return, np.nan, g.scans)[seen], axis=1)
+    )
+    np.testing.assert_allclose(
+        ranges[~no_return], g.scans[~no_return] * factor, rtol=1e-5
+    )
+    # Above layer 1: the fusion is in metres, its ranges scaled after it.
+    above = metres.layers[1].ranges
+    np.testing.assert_array_equal(np.isinf(small.layers[1].ranges), np.isinf(above))
+    hit = np.isfinite(above)
+    np.testing.assert_allclose(
+        small.layers[1].ranges[hit], above[hit] * factor, rtol=1e-5
+    )
+    for level in (0, 1):
+        np.testing.assert_array_equal(
+            small.layers[level].adjacency.toarray(),
+            metres.layers[level].adjacency.toarray(),
+        )
+
+
+def test_map_scale_turns_returns_beyond_max_range_into_no_return():
+    scans = np.array([[1.0, 2.0, 3.0, 20.0, np.inf]] * 3)
+    g = PlaceGraph(
+        [[0, 0], [1, 0], [2, 0]],
+        [[0, 1], [1, 2]],
+        scans=scans,
+        beam_angles=np.linspace(-1, 1, 5),
+    )
+    # The typical range is 2.5 m (median of 1, 2, 3, 20): times 4 at 10 m.
+    out = MultiLayerGVGTransformer(n_layers=1, map_scale=10.0, max_range=30.0)
+    layer = out.fit_transform(NodeTable.from_graphs([g])).layers[0]
+    np.testing.assert_allclose(layer.features[0], [4, 8, 12, 30, 30])
+    np.testing.assert_array_equal(layer.ranges[0], [4, 8, 12, np.inf, np.inf])
+    with pytest.raises(ValueError, match="map_scale"):
+        MultiLayerGVGTransformer(map_scale=0.0).fit(NodeTable.from_graphs([g]))
 
 
 @pytest.mark.parametrize(

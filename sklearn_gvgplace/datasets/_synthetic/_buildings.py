@@ -65,6 +65,9 @@ VARIETIES = ("styles", "realistic")
 
 _SEED_MAX = np.iinfo(np.int32).max
 
+# The furniture densities ``variety="realistic"`` draws from by default.
+DEFAULT_FURNITURE_RANGE = (0.25, 3.0)
+
 #: Version of the buildings this generator makes. Bump it with every change
 #: that makes a different building from the same arguments (floor plans,
 #: furniture, artefacts, GVG extraction, ray casting, the draws of
@@ -585,7 +588,7 @@ def _cached_building(cache_dir, style, params):
     return cache.store_missing(keys, cached, made)[0]
 
 
-def _realistic_params(seed, scale):
+def _realistic_params(seed, scale, furniture_range=DEFAULT_FURNITURE_RANGE):
     """The style and keyword arguments of a building of ``variety="realistic"``.
 
     Drawn from a generator of the building's own ``seed`` (independent of the
@@ -593,7 +596,8 @@ def _realistic_params(seed, scale):
     """
     rng = np.random.default_rng([int(seed), 0x5EED])
     style = ALL_BUILDING_STYLES[int(rng.integers(len(ALL_BUILDING_STYLES)))]
-    furniture = 0.0 if rng.random() < 0.1 else float(rng.uniform(0.25, 3.0))
+    low, high = furniture_range
+    furniture = 0.0 if rng.random() < 0.1 else float(rng.uniform(low, high))
     artefacts = {
         k: (0.0 if rng.random() < 0.3 else float(rng.uniform(0.0, 1.0)))
         for k in ARTEFACT_KINDS
@@ -610,12 +614,14 @@ def _realistic_params(seed, scale):
     return style, params
 
 
-def _plan_buildings(n_buildings, seeds, variety, scale, kwargs):
+def _plan_buildings(
+    n_buildings, seeds, variety, scale, kwargs, furniture_range=DEFAULT_FURNITURE_RANGE
+):
     """(name, style, keyword arguments) of every building of a set."""
     jobs = []
     for i, seed in enumerate(seeds):
         if variety == "realistic":
-            style, params = _realistic_params(seed, scale)
+            style, params = _realistic_params(seed, scale, furniture_range)
         else:
             styles = ALL_BUILDING_STYLES if variety == "styles" else BUILDING_STYLES
             style, params = styles[i % len(styles)], {"scale": scale}
@@ -624,6 +630,21 @@ def _plan_buildings(n_buildings, seeds, variety, scale, kwargs):
         params.update(random_state=seed, name=f"office-{i}-{style}")
         jobs.append((style, params))
     return jobs
+
+
+def _check_furniture_range(furniture_range):
+    """``(low, high)`` as floats, 0 <= low <= high < inf; else a clear error."""
+    values = np.asarray(furniture_range, dtype=object)
+    try:
+        low, high = (float(v) for v in values.ravel())
+    except (TypeError, ValueError):
+        low = high = np.nan
+    if values.shape != (2,) or not (np.isfinite(high) and 0 <= low <= high):
+        raise ValueError(
+            "make_buildings: furniture_range must be two finite densities "
+            f"(low, high) with 0 <= low <= high, got {furniture_range!r}."
+        )
+    return low, high
 
 
 def _make_one(style, params):
@@ -636,6 +657,7 @@ def _make_one(style, params):
         "n_jobs": [numbers.Integral, None],
         "variety": [StrOptions(set(VARIETIES)), None],
         "scale": [Interval(numbers.Real, 0.2, 3.0, closed="both")],
+        "furniture_range": ["array-like"],
         "random_state": ["random_state"],
         "cache_dir": [str, os.PathLike, None],
     },
@@ -647,6 +669,7 @@ def make_buildings(
     n_jobs=None,
     variety=None,
     scale=1.0,
+    furniture_range=DEFAULT_FURNITURE_RANGE,
     random_state=0,
     cache_dir=None,
     **kwargs,
@@ -663,8 +686,8 @@ def make_buildings(
     seed, what makes real maps differ:
 
     * the style, from all of :data:`ALL_BUILDING_STYLES`;
-    * ``furniture``: empty (0) one time in ten, else uniform in [0.25, 3]
-      (sparse to packed);
+    * ``furniture``: empty (0) one time in ten, else uniform in
+      ``furniture_range`` (by default [0.25, 3]: sparse to packed);
     * ``artefacts``: every kind of :data:`ARTEFACT_KINDS` absent with
       probability 0.3, else uniform in [0, 1];
     * ``resolution``: 0.025, 0.05 or 0.1 m (probabilities 0.25, 0.5, 0.25);
@@ -692,6 +715,10 @@ def make_buildings(
     scale : float, default=1.0
         Size of the buildings (see :func:`make_office_building`); with
         ``variety="realistic"`` the centre of the drawn sizes.
+    furniture_range : (float, float), default=(0.25, 3.0)
+        With ``variety="realistic"``, the interval the furnished buildings'
+        ``furniture`` density is drawn from (uniformly; one building in ten
+        stays empty). The other varieties ignore it.
     random_state : int, RandomState instance or None, default=0
         Seeds the buildings; the default gives the same set every time.
     cache_dir : str or path-like, default=None
@@ -756,9 +783,10 @@ def make_buildings(
             )
     if "artefacts" in kwargs:
         check_artefacts(kwargs["artefacts"], caller="make_buildings")
+    furniture_range = _check_furniture_range(furniture_range)
     rs = check_random_state(random_state)
     seeds = rs.randint(_SEED_MAX, size=int(n_buildings)).tolist()
-    jobs = _plan_buildings(n_buildings, seeds, variety, scale, kwargs)
+    jobs = _plan_buildings(n_buildings, seeds, variety, scale, kwargs, furniture_range)
     if cache_dir is not None:
         cache = BuildingCache(cache_dir)
         keys = [_cache_key(style, params) for style, params in jobs]
