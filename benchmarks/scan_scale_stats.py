@@ -1,0 +1,68 @@
+"""How long the scans of each map are: real maps against the synthetic training set.
+
+Prints, for the 13 real maps of ../shared/data and for the default synthetic
+training buildings (``make_synthetic_training_set``), the map's typical range
+(the median over its nodes of their scan's median return, what
+``MultiLayerGVGTransformer(map_scale=)`` scales to) and the same median per
+class. ``--furniture-range LOW HIGH`` makes the synthetic buildings with
+another furniture range of the realistic variety.
+
+Run: ``python benchmarks/scan_scale_stats.py [--furniture-range 0.1 1.0]``
+"""
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from sklearn_gvgplace import MultiLayerGVGTransformer
+from sklearn_gvgplace.experiments import load_real_maps, make_synthetic_training_set
+
+DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+def typical_range(graph):
+    """The median over the map's nodes of their scan's median return (m)."""
+    return 1.0 / MultiLayerGVGTransformer(map_scale=1.0)._map_scale_factor(graph)
+
+
+def per_class_medians(graph, max_range=30.0):
+    returns = np.where(graph.scans <= max_range, graph.scans, np.nan)
+    seen = ~np.all(np.isnan(returns), axis=1)
+    medians = np.full(graph.n_nodes, np.nan)
+    medians[seen] = np.nanmedian(returns[seen], axis=1)
+    labels = np.asarray(graph.labels)
+    return {
+        int(c): float(np.nanmedian(medians[labels == c]))
+        for c in np.unique(labels[labels > 0])
+    }
+
+
+def line(name, graph):
+    cells = " ".join(f"class {c} {m:.2f}" for c, m in per_class_medians(graph).items())
+    typical = typical_range(graph)
+    return f"{name:24s} {graph.n_nodes:6d} nodes  typical {typical:.2f} m  ({cells})"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
+    parser.add_argument("--furniture-range", type=float, nargs=2, default=None)
+    args = parser.parse_args(argv)
+    kwargs = {}
+    if args.furniture_range is not None:
+        kwargs["furniture_range"] = tuple(args.furniture_range)
+    real = load_real_maps(args.data_dir)
+    synthetic = make_synthetic_training_set(**kwargs)
+    print("median return per map and per class, in metres")
+    for name, graph in real.items():
+        print(line(name, graph))
+    for graph in synthetic:
+        print(line(graph.name, graph))
+    for title, graphs in (("real", list(real.values())), ("synthetic", synthetic)):
+        typical = [typical_range(g) for g in graphs]
+        print(f"{title}: typical range {min(typical):.2f} to {max(typical):.2f} m")
+
+
+if __name__ == "__main__":
+    main()
