@@ -51,10 +51,13 @@ def main(argv=None):
         "--furniture-range",
         type=float,
         nargs=2,
+        action="append",
         default=None,
         metavar=("LOW", "HIGH"),
         help="make_buildings(furniture_range=): the furnished synthetic "
-        "buildings' furniture densities (default: the generator's, 0.25 to 3)",
+        "buildings' furniture densities (default: the generator's, 0.25 to 3); "
+        "given k times, k sets of buildings (seeds --seed, --seed + 1, ...), "
+        "one per range",
     )
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
@@ -88,18 +91,16 @@ def main(argv=None):
     start = time.perf_counter()
     maps = load_real_maps(args.data_dir, random_state=args.seed)
     variety = None if args.variety == "none" else args.variety
-    synthetic = make_synthetic_training_set(
-        args.synthetic,
-        variety=variety,
-        scale=args.scale,
-        random_state=args.seed,
-        doorway_depth=args.doorway_depth,
-        **(
-            {}
-            if args.furniture_range is None
-            else {"furniture_range": tuple(args.furniture_range)}
-        ),
-    )
+    synthetic = []
+    for j, furniture in enumerate(args.furniture_range or [None]):
+        synthetic += make_synthetic_training_set(
+            args.synthetic,
+            variety=variety,
+            scale=args.scale,
+            random_state=args.seed + j,
+            doorway_depth=args.doorway_depth,
+            **({} if furniture is None else {"furniture_range": tuple(furniture)}),
+        )
     print(
         f"loaded {len(maps)} real maps and {len(synthetic)} synthetic buildings "
         f"in {time.perf_counter() - start:.1f} s",

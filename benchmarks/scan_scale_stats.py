@@ -5,9 +5,11 @@ training buildings (``make_synthetic_training_set``), the map's typical range
 (the median over its nodes of their scan's median return, what
 ``MultiLayerGVGTransformer(map_scale=)`` scales to) and the same median per
 class. ``--furniture-range LOW HIGH`` makes the synthetic buildings with
-another furniture range of the realistic variety.
+another furniture range of the realistic variety; ``--sweep`` prints one
+building (``make_office_building(random_state=3)``) at furniture 0, 0.5, 1.5
+and 3.
 
-Run: ``python benchmarks/scan_scale_stats.py [--furniture-range 0.1 1.0]``
+Run: ``python benchmarks/scan_scale_stats.py [--furniture-range 0.1 1.0] [--sweep]``
 """
 
 import argparse
@@ -16,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from sklearn_gvgplace import MultiLayerGVGTransformer
+from sklearn_gvgplace.datasets import make_office_building
 from sklearn_gvgplace.experiments import load_real_maps, make_synthetic_training_set
 
 DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
@@ -48,7 +51,12 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
     parser.add_argument("--furniture-range", type=float, nargs=2, default=None)
+    parser.add_argument("--sweep", action="store_true")
     args = parser.parse_args(argv)
+    if args.sweep:
+        for furniture in (0.0, 0.5, 1.5, 3.0):
+            graph = make_office_building(furniture=furniture, random_state=3)
+            print(line(f"furniture {furniture}", graph))
     kwargs = {}
     if args.furniture_range is not None:
         kwargs["furniture_range"] = tuple(args.furniture_range)
