@@ -20,6 +20,7 @@ import numpy as np
 from sklearn_gvgplace import MultiLayerGVGTransformer
 from sklearn_gvgplace.datasets import make_office_building
 from sklearn_gvgplace.experiments import load_real_maps, make_synthetic_training_set
+from sklearn_gvgplace.multilayer._transformer import _median_returns
 
 DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
@@ -30,10 +31,7 @@ def typical_range(graph):
 
 
 def per_class_medians(graph, max_range=30.0):
-    returns = np.where(graph.scans <= max_range, graph.scans, np.nan)
-    seen = ~np.all(np.isnan(returns), axis=1)
-    medians = np.full(graph.n_nodes, np.nan)
-    medians[seen] = np.nanmedian(returns[seen], axis=1)
+    medians = _median_returns(graph.scans, max_range)
     labels = np.asarray(graph.labels)
     return {
         int(c): float(np.nanmedian(medians[labels == c]))

@@ -128,6 +128,17 @@ def _no_return_bits(features, ranges, chunk=4096):
     return bits
 
 
+def _median_returns(scans, max_range):
+    """Each scan's median return (a range at most ``max_range``); NaN for a
+    scan without any."""
+    scans = np.asarray(scans, dtype=np.float64)
+    returns = np.where(scans <= float(max_range), scans, np.nan)
+    seen = ~np.all(np.isnan(returns), axis=1)
+    medians = np.full(scans.shape[0], np.nan)
+    medians[seen] = np.nanmedian(returns[seen], axis=1)
+    return medians
+
+
 class LayeredGraph:
     """The output of :class:`MultiLayerGVGTransformer`: L layers over the same rows.
 
@@ -721,12 +732,11 @@ class MultiLayerGVGTransformer(
         """
         if self.map_scale is None:
             return 1.0
-        scans = np.asarray(graph.scans, dtype=np.float64)
-        returns = np.where(scans <= float(self.max_range), scans, np.nan)
-        seen = ~np.all(np.isnan(returns), axis=1)
-        if not seen.any():
+        medians = _median_returns(graph.scans, self.max_range)
+        medians = medians[np.isfinite(medians)]
+        if medians.size == 0:
             return 1.0
-        typical = float(np.median(np.nanmedian(returns[seen], axis=1)))
+        typical = float(np.median(medians))
         # A map whose every return is at 0 m has no scale to read.
         return float(self.map_scale) / typical if typical > 0 else 1.0
 

@@ -634,12 +634,11 @@ def _plan_buildings(
 
 def _check_furniture_range(furniture_range):
     """``(low, high)`` as floats, 0 <= low <= high < inf; else a clear error."""
-    values = np.asarray(furniture_range, dtype=object)
     try:
-        low, high = (float(v) for v in values.ravel())
+        low, high = (float(v) for v in furniture_range)
     except (TypeError, ValueError):
         low = high = np.nan
-    if values.shape != (2,) or not (np.isfinite(high) and 0 <= low <= high):
+    if not (np.isfinite(high) and 0 <= low <= high):
         raise ValueError(
             "make_buildings: furniture_range must be two finite densities "
             f"(low, high) with 0 <= low <= high, got {furniture_range!r}."
