@@ -19,6 +19,8 @@ def make_gvg_pipeline(
     ensemble=True,
     fusion="mean",
     use_completeness=None,
+    room_vote=0.5,
+    room_door_width=0.9,
     random_state=None,
     n_jobs=None,
     **classifier_params,
@@ -45,6 +47,10 @@ def make_gvg_pipeline(
     labs, the other on corridors), and their mean is ahead of either on the
     mean over the protocols and on the worst maps; the mean of the layers
     beats Algorithm 2's choice of one layer per node on the same networks.
+    After the fusion the nodes of each room vote (``room_vote``): the
+    rooms are the map's occupancy grid split at its doors, and the vote adds
+    about two points on the mean of the protocols at about the same
+    calibration.
     :func:`make_paper_pipeline`
     keeps the paper's exact configuration (one network). What lifts the
     labels on unseen buildings most is the training data: add synthetic
@@ -84,6 +90,17 @@ def make_gvg_pipeline(
         weights of the mean). None: True with ``"confidence_tree"`` (the
         paper's), False with ``"mean"`` (equal weights, which did better on
         the protocols).
+    room_vote : float, default=0.5
+        ``room_vote`` of the fuser: after the fusion, each node's
+        probabilities are mixed half and half with those its room pools
+        from all its nodes (:func:`~sklearn_gvgplace.fusion.room_vote`), so
+        the nodes of one room mostly agree. The rooms are each map's
+        occupancy grid split at its doors
+        (:func:`~sklearn_gvgplace.gvg.segment_rooms`); maps without a grid
+        are left as they are. 0 switches it off.
+    room_door_width : float, default=0.9
+        Passages narrower than this (metres) separate rooms
+        (``room_door_width`` of the transformer; unused when ``room_vote=0``).
     random_state : int, RandomState instance or None, default=None
         Seed of the classifiers.
     n_jobs : int, default=None
@@ -138,6 +155,7 @@ def make_gvg_pipeline(
                     alpha=alpha,
                     beta=beta,
                     max_range=max_range,
+                    room_door_width=room_door_width if room_vote > 0 else None,
                     n_jobs=n_jobs,
                 ),
             ),
@@ -146,6 +164,7 @@ def make_gvg_pipeline(
                 ConfidenceTreeFuser(
                     classifier,
                     fusion=fusion,
+                    room_vote=room_vote,
                     use_completeness=(
                         fusion == "confidence_tree"
                         if use_completeness is None

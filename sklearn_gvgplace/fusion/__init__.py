@@ -2,10 +2,12 @@
 
 from ._confidence_tree import fuse_confidence_trees
 from ._fuser import ConfidenceTreeFuser
+from ._room_vote import room_vote
 from ._voting import SemiSupervisedVotingClassifier
 
 __all__ = [
     "ConfidenceTreeFuser",
     "SemiSupervisedVotingClassifier",
     "fuse_confidence_trees",
+    "room_vote",
 ]

@@ -1,7 +1,7 @@
 """ConfidenceTreeFuser: one classifier per layer, fused on confidence trees."""
 
 import warnings
-from numbers import Integral
+from numbers import Integral, Real
 
 import numpy as np
 from scipy import sparse
@@ -13,7 +13,7 @@ from sklearn.base import (
     clone,
 )
 from sklearn.utils import get_tags
-from sklearn.utils._param_validation import HasMethods, StrOptions
+from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
 from sklearn.utils.metadata_routing import (
     MetadataRouter,
     MethodMapping,
@@ -32,6 +32,7 @@ from ..multilayer import Layer, LayeredGraph
 from ..utils import UNLABELED, labeled_mask, unlabeled_mask
 from ..utils._routing import call_with_graph, requests_graph
 from ._confidence_tree import fuse_confidence_trees
+from ._room_vote import room_vote
 
 __all__ = ["ConfidenceTreeFuser"]
 
@@ -77,6 +78,20 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         completeness q (equal weights when ``use_completeness=False``): a
         soft vote of the layers. Fusion happens at prediction only; it can be
         changed with ``set_params`` on a fitted fuser.
+    room_vote : float in [0, 1], default=0.0
+        After the fusion, each layer-1 node's probabilities are mixed with
+        those its room pools from all its nodes: ``(1 - room_vote) * p +
+        room_vote * room`` (:func:`~sklearn_gvgplace.fusion.room_vote`), and
+        the label is the argmax of the mix. The nodes of one room are one
+        place, so they vote. The rooms come from the input
+        (``MultiLayerGVGTransformer(room_door_width=...)``); a node in no
+        room keeps its own probabilities. 0 (the paper) switches it off.
+        Like ``fusion``, it acts at prediction only.
+    room_evidence : float, default=2.0
+        ``evidence`` of :func:`~sklearn_gvgplace.fusion.room_vote`: how many
+        independent looks a room's nodes amount to when their probabilities
+        are pooled (the room's are ``softmax(k * mean of log p)``, ``k =
+        min(room_evidence, nodes in the room)``).
 
     Attributes
     ----------
@@ -111,12 +126,24 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         "estimator": [HasMethods(["fit", "predict_proba"])],
         "use_completeness": ["boolean"],
         "fusion": [StrOptions({"confidence_tree", "mean"})],
+        "room_vote": [Interval(Real, 0, 1, closed="both")],
+        "room_evidence": [Interval(Real, 0, None, closed="left")],
     }
 
-    def __init__(self, estimator, *, use_completeness=True, fusion="confidence_tree"):
+    def __init__(
+        self,
+        estimator,
+        *,
+        use_completeness=True,
+        fusion="confidence_tree",
+        room_vote=0.0,
+        room_evidence=2.0,
+    ):
         self.estimator = estimator
         self.use_completeness = use_completeness
         self.fusion = fusion
+        self.room_vote = room_vote
+        self.room_evidence = room_evidence
 
     # ------------------------------------------------------------------ input
     def _layers(self, X, *, reset, y=None):
@@ -274,10 +301,34 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
 
     def _fuse(self, X):
         """The layers, their outputs, the fused probabilities of the layer-1
-        rows and the fused codes (indices into ``classes_``)."""
+        rows and the fused codes (indices into ``classes_``), after the room
+        vote."""
         check_is_fitted(self)
         layered, _ = self._layers(X, reset=False)
+        rooms = self._rooms_of(layered)
         outputs = self._layer_outputs(layered)
+        layered, outputs, proba, codes = self._fuse_layers(layered, outputs)
+        if rooms is not None:
+            proba = room_vote(
+                proba, rooms, weight=self.room_vote, evidence=self.room_evidence
+            )
+            codes = proba.argmax(axis=1)
+        return layered, outputs, proba, codes
+
+    def _rooms_of(self, layered):
+        """The rows' rooms when ``room_vote`` asks for them, else None."""
+        if self.room_vote == 0:
+            return None
+        if layered.rooms is None:
+            raise ValueError(
+                f"room_vote={self.room_vote} needs the rooms of the maps: give the "
+                "fuser the output of MultiLayerGVGTransformer(room_door_width=...) "
+                "(for example 0.9), or set room_vote=0."
+            )
+        return layered.rooms
+
+    def _fuse_layers(self, layered, outputs):
+        """Algorithm 2 or the mean: ``_fuse`` before the room vote."""
         if self.fusion == "mean":
             proba = self._mean_fusion(layered, outputs)
             return layered, outputs, proba, proba.argmax(axis=1)

@@ -1,5 +1,7 @@
-"""Generalized Voronoi graph (GVG) extraction from occupancy grids."""
+"""Generalized Voronoi graph (GVG) extraction and room segmentation of
+occupancy grids."""
 
 from ._extract import extract_gvg
+from ._rooms import node_rooms, segment_rooms
 
-__all__ = ["extract_gvg"]
+__all__ = ["extract_gvg", "node_rooms", "segment_rooms"]

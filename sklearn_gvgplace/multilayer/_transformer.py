@@ -1,5 +1,6 @@
 """MultiLayerGVGTransformer: the paper's multi-layer inputs (Section III-A)."""
 
+import functools
 from numbers import Integral, Real
 
 import numpy as np
@@ -8,6 +9,7 @@ from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
 from .._graph import NodeTable
+from ..gvg import node_rooms
 from ..utils import symmetric_csr
 from ..utils._parallel import parallel_starmap
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MISS
@@ -152,6 +154,11 @@ class LayeredGraph:
         Bottom layer first.
     map_ids : ndarray of shape (n_rows,)
         Map of each layer-0 row.
+    rooms : ndarray of shape (n_rows,), default=None
+        Room of each layer-0 row, numbered across all maps (two rows share a
+        number when they are in the same room of the same map); -1 for a row
+        in no room. None when the rooms were not asked for
+        (``MultiLayerGVGTransformer(room_door_width=None)``).
 
     Examples
     --------
@@ -168,9 +175,10 @@ class LayeredGraph:
     [0, 0, 0, 0]
     """
 
-    def __init__(self, layers, map_ids):
+    def __init__(self, layers, map_ids, rooms=None):
         self.layers = list(layers)
         self.map_ids = np.asarray(map_ids)
+        self.rooms = None if rooms is None else np.asarray(rooms, dtype=np.int64)
 
     @property
     def n_layers(self):
@@ -388,6 +396,16 @@ class MultiLayerGVGTransformer(
         of eq. 7 are computed in metres, before it. The factor depends on
         the map alone, so a map is scaled the same in training and when it
         is labelled later.
+    room_door_width : float, default=None
+        The rooms of every map, for ``ConfidenceTreeFuser(room_vote=...)``.
+        With None (the paper), none are computed. With a width in metres,
+        each map's occupancy grid is split into rooms at the passages
+        narrower than it (:func:`~sklearn_gvgplace.gvg.segment_rooms`) and
+        the output's ``rooms`` gives each layer-1 node its room. The nodes
+        of a map without a grid are in no room.
+    room_max_area : float, default=20.0
+        ``max_room_area`` of :func:`~sklearn_gvgplace.gvg.segment_rooms`, in
+        square metres.
     n_jobs : int, default=None
         Maps are independent: they run in parallel threads (the numba kernels
         release the GIL). ``None`` means 1, -1 all cores.
@@ -430,6 +448,8 @@ class MultiLayerGVGTransformer(
             None,
         ],
         "map_scale": [Interval(Real, 0, None, closed="neither"), None],
+        "room_door_width": [Interval(Real, 0, None, closed="neither"), None],
+        "room_max_area": [Interval(Real, 0, None, closed="neither")],
         "n_jobs": [Integral, None],
     }
 
@@ -448,6 +468,8 @@ class MultiLayerGVGTransformer(
         p_miss=P_MISS,
         fusion_radius=None,
         map_scale=None,
+        room_door_width=None,
+        room_max_area=20.0,
         n_jobs=None,
     ):
         self.n_layers = n_layers
@@ -462,6 +484,8 @@ class MultiLayerGVGTransformer(
         self.p_miss = p_miss
         self.fusion_radius = fusion_radius
         self.map_scale = map_scale
+        self.room_door_width = room_door_width
+        self.room_max_area = room_max_area
         self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
@@ -611,7 +635,34 @@ class MultiLayerGVGTransformer(
                     angles=angles,
                 )
             )
-        return LayeredGraph(layers, X.map_ids)
+        return LayeredGraph(layers, X.map_ids, self._rooms(X, n_jobs))
+
+    def _rooms(self, X, n_jobs):
+        """Each row's room, numbered across the maps (-1: none), or None."""
+        if self.room_door_width is None:
+            return None
+        rooms_of = functools.partial(
+            node_rooms,
+            door_width=self.room_door_width,
+            max_room_area=self.room_max_area,
+        )
+        with_grid = [g for g in X.graphs if g.grid is not None]
+        per_map = iter(
+            parallel_starmap(
+                rooms_of, [(g,) for g in with_grid], n_jobs=n_jobs, prefer="threads"
+            )
+        )
+        rooms, offset = [], 0
+        for g in X.graphs:
+            # A map without a grid has no rooms (its rows keep their own
+            # probabilities in the room vote).
+            room = next(per_map) if g.grid is not None else np.zeros(g.n_nodes, int)
+            # Room 0 of a map (no room) becomes -1; the others are numbered
+            # after the previous maps' rooms.
+            rooms.append(np.where(room > 0, room - 1 + offset, -1))
+            offset += int(room.max(initial=0))
+        # Rows follow the table's order: entry row_pos[r] of the maps' nodes.
+        return np.concatenate(rooms)[X._row_pos]
 
     def _check_table(self, X):
         if not isinstance(X, NodeTable):

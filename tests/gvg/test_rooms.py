@@ -1,0 +1,180 @@
+"""Tests of the room segmentation (sklearn_gvgplace.gvg)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sklearn_gvgplace import OccupancyGrid, PlaceGraph
+from sklearn_gvgplace.gvg import node_rooms, segment_rooms
+
+RES = 0.05
+WALL = 2  # cells: 0.1 m walls
+SETTINGS = settings(max_examples=20, deadline=None)
+
+
+def cells(metres):
+    return int(round(metres / RES))
+
+
+def row_of_rooms(widths, height, doors, door_rows):
+    """Rooms side by side (widths and height in metres), each wall between
+    two of them with a door of ``doors[i]`` metres starting ``door_rows[i]``
+    of the way down the wall. Returns the occupancy and each room's
+    (row slice, column slice)."""
+    h = cells(height)
+    total = sum(cells(w) for w in widths) + WALL * (len(widths) + 1)
+    occ = np.ones((h + 2 * WALL, total), dtype=bool)
+    boxes, c = [], WALL
+    for i, w in enumerate(widths):
+        box = (slice(WALL, WALL + h), slice(c, c + cells(w)))
+        occ[box] = False
+        boxes.append(box)
+        c += cells(w)
+        if i < len(widths) - 1:
+            d = max(cells(doors[i]), 1)
+            top = WALL + int(door_rows[i] * (h - d))
+            occ[top : top + d, c : c + WALL] = False
+        c += WALL
+    return occ, boxes
+
+
+def interior(box):
+    """The box without its outer 0.3 m."""
+    margin = cells(0.3)
+    rows, cols = box
+    return (
+        slice(rows.start + margin, rows.stop - margin),
+        slice(cols.start + margin, cols.stop - margin),
+    )
+
+
+def same_partition(a, b):
+    """Labels ``a`` and ``b`` (same shape) split the cells the same way, up
+    to the labels' names; 0 stays 0."""
+    if not np.array_equal(a == 0, b == 0):
+        return False
+    pairs = np.unique(np.stack([a[a > 0], b[b > 0]]), axis=1)
+    return len(np.unique(pairs[0])) == len(np.unique(pairs[1])) == pairs.shape[1]
+
+
+rooms_strategy = st.integers(2, 4).flatmap(
+    lambda k: st.tuples(
+        st.lists(st.floats(2.5, 6.0), min_size=k, max_size=k),
+        st.floats(2.5, 6.0),
+        st.lists(st.floats(0.5, 0.85), min_size=k - 1, max_size=k - 1),
+        st.lists(st.floats(0.0, 1.0), min_size=k - 1, max_size=k - 1),
+    )
+)
+
+
+@SETTINGS
+@given(rooms_strategy)
+def test_rooms_joined_by_doors_are_one_region_each(spec):
+    occ, boxes = row_of_rooms(*spec)
+    rooms = segment_rooms(OccupancyGrid.from_occupied(occ, RES))
+    # Only free cells are in a room, and every free cell is in one.
+    np.testing.assert_array_equal(rooms > 0, ~occ)
+    inner = [np.unique(rooms[interior(box)]) for box in boxes]
+    assert all(ids.size == 1 for ids in inner), inner
+    assert len({int(ids[0]) for ids in inner}) == len(boxes)
+    assert np.unique(rooms[rooms > 0]).size == len(boxes)
+
+
+@SETTINGS
+@given(rooms_strategy, st.integers(0, 7), st.integers(0, 7))
+def test_segmentation_moves_with_the_map(spec, top, left):
+    occ, _ = row_of_rooms(*spec)
+    rooms = segment_rooms(OccupancyGrid.from_occupied(occ, RES))
+    padded = np.pad(occ, ((top, 3), (left, 5)), constant_values=True)
+    moved = segment_rooms(OccupancyGrid.from_occupied(padded, RES))
+    window = moved[top : top + occ.shape[0], left : left + occ.shape[1]]
+    assert same_partition(rooms, window)
+    assert not moved[: top or None, :].any() if top else True
+
+
+def test_door_width_decides_which_passages_separate_rooms():
+    occ, boxes = row_of_rooms([3.0, 3.0], 3.0, [1.6], [0.5])
+    grid = OccupancyGrid.from_occupied(occ, RES)
+    joined = segment_rooms(grid)  # a 1.6 m opening is wider than 0.9 m
+    assert np.unique(joined[joined > 0]).size == 1
+    split = segment_rooms(grid, door_width=2.0)
+    a, b = (np.unique(split[interior(box)]) for box in boxes)
+    assert a.size == b.size == 1 and a[0] != b[0]
+
+
+def test_a_corridor_with_rooms_along_it():
+    # A 20 m x 2 m corridor with three 4 m x 4 m rooms above it, 0.8 m doors.
+    occ = np.ones((cells(6.4), cells(20.4)), dtype=bool)
+    corridor = (slice(cells(4.3), cells(6.3)), slice(WALL, cells(20.3)))
+    occ[corridor] = False
+    room_boxes = []
+    for k in range(3):
+        c0 = cells(1.0 + 6.0 * k)
+        box = (slice(WALL, cells(4.1)), slice(c0, c0 + cells(4.0)))
+        occ[box] = False
+        occ[cells(4.1) : cells(4.3), c0 + cells(1.6) : c0 + cells(2.4)] = False
+        room_boxes.append(box)
+    rooms = segment_rooms(OccupancyGrid.from_occupied(occ, RES))
+    ids = [np.unique(rooms[interior(box)]) for box in [corridor, *room_boxes]]
+    assert all(i.size == 1 for i in ids)
+    assert len({int(i[0]) for i in ids}) == 4
+    assert np.unique(rooms[rooms > 0]).size == 4
+
+
+def test_unknown_cells_and_the_grid_border_block():
+    occ, boxes = row_of_rooms([3.0, 3.0], 3.0, [0.6], [0.5])
+    data = np.where(occ, 100, 0).astype(np.int8)
+    # Unknown cells close the door: nothing joins the two rooms.
+    door = ~occ[:, boxes[0][1].stop : boxes[1][1].start].all(axis=0)
+    data[:, boxes[0][1].stop : boxes[1][1].start][:, door] = -1
+    rooms = segment_rooms(OccupancyGrid(data, RES))
+    assert rooms[data == -1].max() == 0
+    # A room that touches the grid's edge is cut there, as by a wall.
+    edge = segment_rooms(OccupancyGrid.from_occupied(occ[WALL:, WALL:], RES))
+    assert np.unique(edge[edge > 0]).size == 2
+
+
+@pytest.mark.parametrize(
+    "params, message",
+    [
+        ({"door_width": 0}, "door_width must be a finite number > 0"),
+        ({"door_width": -1.0}, "door_width"),
+        ({"door_width": float("nan")}, "door_width"),
+        ({"door_width": True}, "door_width"),
+        ({"max_room_area": "big"}, "max_room_area"),
+        ({"max_clearance": float("inf")}, "max_clearance"),
+    ],
+)
+def test_bad_parameters_are_named(params, message):
+    grid = OccupancyGrid.from_occupied(np.zeros((10, 10), bool), RES)
+    with pytest.raises(ValueError, match=message):
+        segment_rooms(grid, **params)
+
+
+def test_segment_rooms_wants_a_grid():
+    with pytest.raises(ValueError, match="expects an OccupancyGrid, got ndarray"):
+        segment_rooms(np.zeros((10, 10), bool))
+
+
+def test_node_rooms_looks_each_node_up_in_its_cell():
+    occ, boxes = row_of_rooms([3.0, 4.0], 3.0, [0.7], [0.2])
+    grid = OccupancyGrid.from_occupied(occ, RES)
+    rooms = segment_rooms(grid)
+    centres = [
+        grid.cell_to_world(
+            [(b[0].start + b[0].stop) // 2], [(b[1].start + b[1].stop) // 2]
+        )[0]
+        for b in boxes
+    ]
+    outside = [-5.0, -5.0]  # off the grid
+    g = PlaceGraph([*centres, outside], [[0, 1]], grid=grid, name="two rooms")
+    room = node_rooms(g)
+    assert room[0] > 0 and room[1] > 0 and room[0] != room[1] and room[2] == 0
+    np.testing.assert_array_equal(node_rooms(g, rooms), room)
+    with pytest.raises(TypeError, match="not both"):
+        node_rooms(g, rooms, door_width=0.5)
+    with pytest.raises(ValueError, match="'two rooms': rooms has shape"):
+        node_rooms(g, rooms[1:])
+    with pytest.raises(ValueError, match="'bare' has no occupancy grid"):
+        node_rooms(PlaceGraph([[0, 0]], [], name="bare"))
