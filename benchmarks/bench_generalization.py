@@ -55,7 +55,9 @@ def main(argv=None):
         default=None,
         metavar=("LOW", "HIGH"),
         help="make_buildings(furniture_range=): the furnished synthetic "
-        "buildings' furniture densities (default: the generator's, 0.25 to 3); "
+        "buildings' furniture densities (default: the training recipe's, "
+        "experiments.TRAINING_FURNITURE_RANGE, 0.1 to 1; the generator's own "
+        "is 0.25 3); "
         "given k times, k sets of buildings (seeds --seed, --seed + 1, ...), "
         "one per range",
     )

@@ -127,9 +127,22 @@ DEFAULT_N_SYNTHETIC = 8
 #: :func:`~sklearn_gvgplace.datasets.make_buildings`).
 DEFAULT_VARIETY = "realistic"
 
+#: Furniture densities the default recipe's furnished buildings are drawn
+#: from (``furniture_range`` of
+#: :func:`~sklearn_gvgplace.datasets.make_buildings`, whose own default is
+#: 0.25 to 3): lighter furniture, whose scans are as long as the real
+#: maps' (``docs/results.md``).
+TRAINING_FURNITURE_RANGE = (0.1, 1.0)
+
 
 def make_synthetic_training_set(
-    n_buildings=None, *, variety="default", random_state=0, n_jobs=None, **kwargs
+    n_buildings=None,
+    *,
+    variety="default",
+    furniture_range="default",
+    random_state=0,
+    n_jobs=None,
+    **kwargs,
 ):
     """The synthetic buildings that the protocols add to training.
 
@@ -141,6 +154,10 @@ def make_synthetic_training_set(
     variety : str or None, default="default"
         ``variety`` of :func:`~sklearn_gvgplace.datasets.make_buildings`;
         ``"default"`` means the recipe's (:data:`DEFAULT_VARIETY`).
+    furniture_range : (float, float) or "default", default="default"
+        ``furniture_range`` of ``make_buildings`` (used by the realistic
+        variety); ``"default"`` means the recipe's
+        (:data:`TRAINING_FURNITURE_RANGE`).
     random_state : int, default=0
     n_jobs : int, default=None
         Parallel buildings.
@@ -157,6 +174,13 @@ def make_synthetic_training_set(
     if n == 0:
         return []
     variety = DEFAULT_VARIETY if variety == "default" else variety
+    if isinstance(furniture_range, str) and furniture_range == "default":
+        furniture_range = TRAINING_FURNITURE_RANGE
     return make_buildings(
-        n, variety=variety, random_state=random_state, n_jobs=n_jobs, **kwargs
+        n,
+        variety=variety,
+        furniture_range=furniture_range,
+        random_state=random_state,
+        n_jobs=n_jobs,
+        **kwargs,
     )

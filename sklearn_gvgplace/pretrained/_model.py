@@ -152,7 +152,7 @@ def build_pretrained(
         What it was trained on, its parameters and the fit time.
     """
     from .. import __version__, make_gvg_pipeline
-    from ..experiments import make_synthetic_training_set
+    from ..experiments import TRAINING_FURNITURE_RANGE, make_synthetic_training_set
     from ..experiments._generalization import fit_weighted
     from ..persistence import save_model
 
@@ -198,6 +198,9 @@ def build_pretrained(
         "synthetic": {
             "n_buildings": len(synthetic),
             "variety": variety,
+            "furniture_range": repr(
+                synthetic_params.get("furniture_range", TRAINING_FURNITURE_RANGE)
+            ),
             **{k: repr(v) for k, v in synthetic_params.items()},
         },
         "n_nodes": int(len(X)),
@@ -312,8 +315,9 @@ def pretrained_report():
         rebuilds it without its test building, with the protocol's other
         real maps unlabelled as in the recipe), per run kind
         (``"inductive (no refit)"``: what this model does on a new map;
-        ``"transductive"``: with the test maps unlabelled in training, as
-        :func:`adapt_to_map`) and protocol: ``mean`` and ``worst`` map
+        ``"transductive"``, when measured: with the test maps unlabelled in
+        training, as :func:`adapt_to_map`) and protocol: ``mean`` and
+        ``worst`` map
         accuracy, ``balanced`` accuracy and the mean ``majority``-class
         rate.
     """

@@ -432,3 +432,27 @@ def test_run_protocols_keeps_probabilities_and_the_temperature_of_calibration():
     np.testing.assert_array_equal(
         pred, np.asarray(stored["classes"])[proba.argmax(axis=1)]
     )
+
+
+def test_training_set_uses_the_recipes_furniture():
+    from sklearn_gvgplace.datasets import make_buildings
+    from sklearn_gvgplace.experiments import (
+        TRAINING_FURNITURE_RANGE,
+        make_synthetic_training_set,
+    )
+
+    kw = dict(scale=0.3, random_state=2)
+    recipe = make_synthetic_training_set(3, **kw)
+    light = make_buildings(
+        3, variety="realistic", furniture_range=TRAINING_FURNITURE_RANGE, **kw
+    )
+    generator = make_buildings(3, variety="realistic", **kw)
+    own = make_synthetic_training_set(3, furniture_range=(0.25, 3.0), **kw)
+    for a, b, c, d in zip(recipe, light, generator, own):
+        np.testing.assert_array_equal(a.positions, b.positions)
+        np.testing.assert_array_equal(c.positions, d.positions)
+    # The recipe's furniture is not the generator's: some building differs.
+    assert any(
+        a.positions.shape != c.positions.shape or np.any(a.positions != c.positions)
+        for a, c in zip(recipe, generator)
+    )

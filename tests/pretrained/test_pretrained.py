@@ -41,6 +41,10 @@ def test_pretrained_report_describes_the_training_data():
     assert report["classes"] == {str(k): v for k, v in PAPER_CLASS_NAMES.items()}
     assert "fuse__estimator__ranges__lambda_graph" in report["parameters"]
     assert report["parameters"]["fuse__estimator__hand__hand_features"] == "True"
+    # The shipped model is the default recipe: the room vote, light furniture.
+    assert report["parameters"]["fuse__room_vote"] == "0.5"
+    assert report["parameters"]["gvg__room_door_width"] == "0.9"
+    assert report["synthetic"]["furniture_range"] == "(0.1, 1.0)"
     # The recipe's protocol scores ship with it, each beside its majority rate.
     for per_protocol in report["protocols"].values():
         for scores in per_protocol.values():
