@@ -77,9 +77,9 @@ SECTIONS = [
     ),
     (
         "sklearn_gvgplace.gvg",
-        "``sklearn_gvgplace.gvg``: generalized Voronoi graphs",
+        "``sklearn_gvgplace.gvg``: generalized Voronoi graphs and rooms",
         "See :doc:`user_guide/gvg`.",
-        [("Functions", ["extract_gvg"])],
+        [("Functions", ["extract_gvg", "segment_rooms", "node_rooms"])],
     ),
     (
         "sklearn_gvgplace.datasets",
@@ -137,6 +137,7 @@ SECTIONS = [
         [
             ("Fusion", ["ConfidenceTreeFuser", "fuse_confidence_trees"]),
             ("Voting", ["SemiSupervisedVotingClassifier"]),
+            ("Rooms", ["room_vote"]),
         ],
     ),
     (
@@ -243,6 +244,7 @@ SECTIONS = [
                     "LABEL_SPACES",
                     "DEFAULT_N_SYNTHETIC",
                     "DEFAULT_VARIETY",
+                    "TRAINING_FURNITURE_RANGE",
                 ],
             ),
         ],
