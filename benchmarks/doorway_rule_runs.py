@@ -34,17 +34,20 @@ def node_cells(graph, shape):
     return np.clip(rows, 0, shape[0] - 1), np.clip(cols, 0, shape[1] - 1)
 
 
-def with_doorways(labels, proba, node_room, rooms, cells, clearance, args):
-    """``labels`` with the doorway rule applied."""
+def with_doorways(
+    codes, proba, node_room, rooms, cells, clearance, *, reach, max_clearance, door
+):
+    """``codes`` with the doorway rule applied: ``door`` for a node whose
+    clearance is below ``max_clearance`` and within ``reach`` cells of which
+    lie two rooms whose labels differ."""
     rows, cols = cells
     # Each room's label: the argmax of its nodes' mean voted probabilities.
     room_label = {
         room: int(np.argmax(proba[node_room == room].mean(axis=0)))
         for room in np.unique(node_room[node_room > 0])
     }
-    reach = int(np.ceil(args.reach / args.resolution))
-    out = labels.copy()
-    for i in np.flatnonzero(clearance[rows, cols] < args.max_clearance):
+    out = codes.copy()
+    for i in np.flatnonzero(clearance[rows, cols] < max_clearance):
         window = rooms[
             max(rows[i] - reach, 0) : rows[i] + reach + 1,
             max(cols[i] - reach, 0) : cols[i] + reach + 1,
@@ -52,7 +55,7 @@ def with_doorways(labels, proba, node_room, rooms, cells, clearance, args):
         near = {room_label.get(int(r)) for r in np.unique(window[window > 0])}
         near.discard(None)
         if len(near) >= 2:
-            out[i] = args.doorway_class
+            out[i] = door
     return out
 
 
@@ -80,11 +83,17 @@ def main(argv=None):
         proba = room_vote(stored["proba"], node_room - 1, weight=0.5, evidence=2.0)
         codes = proba.argmax(axis=1)
         if doorways and args.doorway_class in classes:
-            args.resolution = maps[row["map"]].grid.resolution
-            door = int(np.flatnonzero(classes == args.doorway_class)[0])
-            args_code = argparse.Namespace(**{**vars(args), "doorway_class": door})
+            resolution = maps[row["map"]].grid.resolution
             codes = with_doorways(
-                codes, proba, node_room, rooms, cells, clearance, args_code
+                codes,
+                proba,
+                node_room,
+                rooms,
+                cells,
+                clearance,
+                reach=int(np.ceil(args.reach / resolution)),
+                max_clearance=args.max_clearance,
+                door=int(np.flatnonzero(classes == args.doorway_class)[0]),
             )
         return classes[codes]
 

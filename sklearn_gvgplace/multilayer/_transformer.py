@@ -154,11 +154,13 @@ class LayeredGraph:
         Bottom layer first.
     map_ids : ndarray of shape (n_rows,)
         Map of each layer-0 row.
-    rooms : ndarray of shape (n_rows,), default=None
+    rooms : ndarray of shape (n_rows,) or callable, default=None
         Room of each layer-0 row, numbered across all maps (two rows share a
         number when they are in the same room of the same map); -1 for a row
         in no room. None when the rooms were not asked for
-        (``MultiLayerGVGTransformer(room_door_width=None)``).
+        (``MultiLayerGVGTransformer(room_door_width=None)``). A callable
+        that returns them is called when ``rooms`` is first read: only
+        prediction needs them, so a fit does not segment its maps.
 
     Examples
     --------
@@ -178,7 +180,16 @@ class LayeredGraph:
     def __init__(self, layers, map_ids, rooms=None):
         self.layers = list(layers)
         self.map_ids = np.asarray(map_ids)
-        self.rooms = None if rooms is None else np.asarray(rooms, dtype=np.int64)
+        self._rooms = rooms
+
+    @property
+    def rooms(self):
+        """Room of each layer-0 row (-1: none), or None; see Parameters."""
+        if callable(self._rooms):
+            self._rooms = self._rooms()
+        if self._rooms is not None:
+            self._rooms = np.asarray(self._rooms, dtype=np.int64)
+        return self._rooms
 
     @property
     def n_layers(self):
@@ -635,12 +646,13 @@ class MultiLayerGVGTransformer(
                     angles=angles,
                 )
             )
-        return LayeredGraph(layers, X.map_ids, self._rooms(X, n_jobs))
+        rooms = None
+        if self.room_door_width is not None:
+            rooms = functools.partial(self._rooms, X, n_jobs)
+        return LayeredGraph(layers, X.map_ids, rooms)
 
     def _rooms(self, X, n_jobs):
-        """Each row's room, numbered across the maps (-1: none), or None."""
-        if self.room_door_width is None:
-            return None
+        """Each row's room, numbered across the maps (-1: none)."""
         rooms_of = functools.partial(
             node_rooms,
             door_width=self.room_door_width,

@@ -90,7 +90,7 @@ def test_segmentation_moves_with_the_map(spec, top, left):
     moved = segment_rooms(OccupancyGrid.from_occupied(padded, RES))
     window = moved[top : top + occ.shape[0], left : left + occ.shape[1]]
     assert same_partition(rooms, window)
-    assert not moved[: top or None, :].any() if top else True
+    assert not moved[:top].any()
 
 
 def test_door_width_decides_which_passages_separate_rooms():
