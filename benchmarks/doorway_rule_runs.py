@@ -1,62 +1,52 @@
-"""Score a doorway rule on top of the room vote, on a stored protocol run.
+"""Score the doorway rule on top of the room vote, on a stored protocol run.
 
-The shipped pipeline never predicts a doorway (ipa's class 4). With the
-rooms of :func:`~sklearn_gvgplace.gvg.segment_rooms`, a doorway is where two
-rooms meet through a narrow passage. This script votes each test map's
-stored probabilities in its rooms (:func:`~sklearn_gvgplace.fusion.room_vote`,
-as the default pipeline does), labels each room by the argmax of its
-nodes' mean voted probabilities, and then calls a node a doorway when its
-clearance (distance to the nearest obstacle, in the grid) is below
-``--max-clearance`` and the cells within ``--reach`` of it belong to two or
-more rooms of different labels. Maps whose label space has no doorway class
-are left alone. It prints the protocol means with the doorway recall, and
-the ipa maps one by one, without refitting anything: a measurement of the
-idea, not a part of the package.
+The networks never predict a doorway (ipa's class 4). The default pipeline
+(``make_gvg_pipeline(doorway_class=4)``) makes doorways of the nodes in a
+narrow passage where rooms of different labels meet
+(:func:`~sklearn_gvgplace.gvg.node_doorways`,
+:func:`~sklearn_gvgplace.fusion.doorway_rule`). This script applies the room
+vote and the rule to each test map's stored probabilities, as the pipeline
+does, without refitting anything, and prints the protocol means with the
+doorway recall and precision, and the ipa maps one by one. Maps whose label
+space has no doorway class are left alone. The rule's thresholds were
+chosen on synthetic buildings (``doorway_rule_synthetic.py``).
 
 Run: ``python benchmarks/doorway_rule_runs.py RUN.json[:EST]
-[--reach 0.5] [--max-clearance 0.7] [--doorway-class 4]``
+[--reach 0.5] [--max-clearance 0.7] [--confidence 0.6] [--doorway-class 4]``;
+the ECE is the expected calibration error of the voted (and ruled)
+probabilities over every test node of the run.
 """
 
 import argparse
 from pathlib import Path
 
 import numpy as np
-from _run_files import DEFAULT_DATA, class_recall, load_run, rescore_run, summary_line
+from _run_files import (
+    DEFAULT_DATA,
+    class_recall,
+    load_run,
+    probability_key,
+    rescore_run,
+    summary_line,
+)
 
-from sklearn_gvgplace.experiments import load_real_maps
-from sklearn_gvgplace.fusion import room_vote
-from sklearn_gvgplace.gvg import segment_rooms
-from sklearn_gvgplace.gvg._extract import _clearance_map
+from sklearn_gvgplace.experiments import calibration_summary, load_real_maps
+from sklearn_gvgplace.fusion import doorway_rule, room_vote
+from sklearn_gvgplace.gvg import node_doorways, node_rooms, segment_rooms
 
 
-def node_cells(graph, shape):
-    rows, cols = graph.grid.world_to_cell(graph.positions)
-    return np.clip(rows, 0, shape[0] - 1), np.clip(cols, 0, shape[1] - 1)
-
-
-def with_doorways(
-    codes, proba, node_room, rooms, cells, clearance, *, reach, max_clearance, door
-):
-    """``codes`` with the doorway rule applied: ``door`` for a node whose
-    clearance is below ``max_clearance`` and within ``reach`` cells of which
-    lie two rooms whose labels differ."""
-    rows, cols = cells
-    # Each room's label: the argmax of its nodes' mean voted probabilities.
-    room_label = {
-        room: int(np.argmax(proba[node_room == room].mean(axis=0)))
-        for room in np.unique(node_room[node_room > 0])
-    }
-    out = codes.copy()
-    for i in np.flatnonzero(clearance[rows, cols] < max_clearance):
-        window = rooms[
-            max(rows[i] - reach, 0) : rows[i] + reach + 1,
-            max(cols[i] - reach, 0) : cols[i] + reach + 1,
-        ]
-        near = {room_label.get(int(r)) for r in np.unique(window[window > 0])}
-        near.discard(None)
-        if len(near) >= 2:
-            out[i] = door
-    return out
+def doorway_precision(scored, doorway):
+    """Share of the nodes called doorways that are doorways, over all rows."""
+    called = right = 0
+    for protocol in scored["protocols"]:
+        for row in protocol["rows"]:
+            if doorway not in row["classes"]:
+                continue
+            k = row["classes"].index(doorway)
+            confusion = np.asarray(row["confusion"])
+            called += int(confusion[:, k].sum())
+            right += int(confusion[k, k])
+    return right / max(called, 1)
 
 
 def main(argv=None):
@@ -64,6 +54,7 @@ def main(argv=None):
     parser.add_argument("run", help="RUN.json[:ESTIMATOR]")
     parser.add_argument("--reach", type=float, default=0.5)
     parser.add_argument("--max-clearance", type=float, default=0.7)
+    parser.add_argument("--confidence", type=float, default=0.6)
     parser.add_argument("--doorway-class", type=int, default=4)
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
     args = parser.parse_args(argv)
@@ -72,30 +63,30 @@ def main(argv=None):
     per_map = {}
     for name, g in maps.items():
         rooms = segment_rooms(g.grid)
-        free = ~g.grid.obstacle_mask(unknown="occupied")
-        cells = node_cells(g, rooms.shape)
-        per_map[name] = (rooms, cells, _clearance_map(free, g.grid.resolution))
+        doors = node_doorways(
+            g, rooms, reach=args.reach, max_clearance=args.max_clearance
+        )
+        per_map[name] = (node_rooms(g, rooms) - 1, doors - 1)
 
-    def relabel(_, row, stored, doorways):
-        rooms, cells, clearance = per_map[row["map"]]
-        node_room = rooms[cells]
+    reliability = {"predictions": {}, "confidences": {}}
+
+    def relabel(protocol, row, stored, doorways):
+        node_room, door_rooms = per_map[row["map"]]
         classes = np.asarray(stored["classes"])
-        proba = room_vote(stored["proba"], node_room - 1, weight=0.5, evidence=2.0)
-        codes = proba.argmax(axis=1)
+        proba = room_vote(stored["proba"], node_room, weight=0.5, evidence=2.0)
         if doorways and args.doorway_class in classes:
-            resolution = maps[row["map"]].grid.resolution
-            codes = with_doorways(
-                codes,
+            proba = doorway_rule(
                 proba,
                 node_room,
-                rooms,
-                cells,
-                clearance,
-                reach=int(np.ceil(args.reach / resolution)),
-                max_clearance=args.max_clearance,
-                door=int(np.flatnonzero(classes == args.doorway_class)[0]),
+                door_rooms,
+                doorway=int(np.flatnonzero(classes == args.doorway_class)[0]),
+                confidence=args.confidence,
             )
-        return classes[codes]
+        labels = classes[proba.argmax(axis=1)]
+        key = probability_key(protocol, row, str(doorways))
+        reliability["predictions"][key] = labels
+        reliability["confidences"][key] = proba.max(axis=1)
+        return labels
 
     print(f"{path} ({estimator}): " + summary_line(run, estimator))
     for doorways in (False, True):
@@ -108,7 +99,12 @@ def main(argv=None):
             name,
         )
         recall = 100 * class_recall(scored, args.doorway_class)
-        print(f"{name}: doorway recall {recall:.1f} | " + summary_line(scored, name))
+        precision = 100 * doorway_precision(scored, args.doorway_class)
+        ece = 100 * calibration_summary(reliability, str(doorways), maps)["ece"]
+        print(
+            f"{name}: doorway recall {recall:.1f}, precision {precision:.1f}, "
+            f"ECE {ece:.1f} | " + summary_line(scored, name)
+        )
         for protocol in scored["protocols"]:
             if protocol["name"] != "ipa-lobo":
                 continue

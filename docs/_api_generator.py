@@ -79,7 +79,12 @@ SECTIONS = [
         "sklearn_gvgplace.gvg",
         "``sklearn_gvgplace.gvg``: generalized Voronoi graphs and rooms",
         "See :doc:`user_guide/gvg`.",
-        [("Functions", ["extract_gvg", "segment_rooms", "node_rooms"])],
+        [
+            (
+                "Functions",
+                ["extract_gvg", "segment_rooms", "node_rooms", "node_doorways"],
+            )
+        ],
     ),
     (
         "sklearn_gvgplace.datasets",
@@ -137,7 +142,7 @@ SECTIONS = [
         [
             ("Fusion", ["ConfidenceTreeFuser", "fuse_confidence_trees"]),
             ("Voting", ["SemiSupervisedVotingClassifier"]),
-            ("Rooms", ["room_vote"]),
+            ("Rooms", ["room_vote", "doorway_rule"]),
         ],
     ),
     (

@@ -21,6 +21,7 @@ def make_gvg_pipeline(
     use_completeness=None,
     room_vote=0.5,
     room_door_width=0.9,
+    doorway_class=4,
     random_state=None,
     n_jobs=None,
     **classifier_params,
@@ -49,8 +50,9 @@ def make_gvg_pipeline(
     beats Algorithm 2's choice of one layer per node on the same networks.
     After the fusion the nodes of each room vote (``room_vote``): the
     rooms are the map's occupancy grid split at its doors, and the vote adds
-    about two points on the mean of the protocols at about the same
-    calibration.
+    about three points on the mean of the protocols. Then a node where
+    rooms of different labels meet, in a narrow passage, becomes a doorway
+    (``doorway_class``), a class the networks hardly ever predict.
     :func:`make_paper_pipeline`
     keeps the paper's exact configuration (one network). What lifts the
     labels on unseen buildings most is the training data: add synthetic
@@ -100,7 +102,17 @@ def make_gvg_pipeline(
         are left as they are. 0 switches it off.
     room_door_width : float, default=0.9
         Passages narrower than this (metres) separate rooms
-        (``room_door_width`` of the transformer; unused when ``room_vote=0``).
+        (``room_door_width`` of the transformer; unused when ``room_vote=0``
+        and ``doorway_class=None``).
+    doorway_class : int, str or None, default=4
+        ``doorway_class`` of the fuser: when the training labels have this
+        class, a node in a narrow passage where rooms of different labels
+        meet is labelled a doorway
+        (:func:`~sklearn_gvgplace.fusion.doorway_rule`). 4 is the doorway
+        of the room / corridor / doorway label space
+        (:data:`~sklearn_gvgplace.experiments.LABEL_SPACES`); models of the
+        paper's three classes are not affected. Set None when class 4 of
+        your labels is not a doorway.
     random_state : int, RandomState instance or None, default=None
         Seed of the classifiers.
     n_jobs : int, default=None
@@ -155,7 +167,11 @@ def make_gvg_pipeline(
                     alpha=alpha,
                     beta=beta,
                     max_range=max_range,
-                    room_door_width=room_door_width if room_vote > 0 else None,
+                    room_door_width=(
+                        room_door_width
+                        if room_vote > 0 or doorway_class is not None
+                        else None
+                    ),
                     n_jobs=n_jobs,
                 ),
             ),
@@ -165,6 +181,7 @@ def make_gvg_pipeline(
                     classifier,
                     fusion=fusion,
                     room_vote=room_vote,
+                    doorway_class=doorway_class,
                     use_completeness=(
                         fusion == "confidence_tree"
                         if use_completeness is None

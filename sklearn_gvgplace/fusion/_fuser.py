@@ -32,6 +32,7 @@ from ..multilayer import Layer, LayeredGraph
 from ..utils import UNLABELED, labeled_mask, unlabeled_mask
 from ..utils._routing import call_with_graph, requests_graph
 from ._confidence_tree import fuse_confidence_trees
+from ._doorway_rule import doorway_rule
 from ._room_vote import room_vote
 
 __all__ = ["ConfidenceTreeFuser"]
@@ -92,6 +93,19 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         independent looks a room's nodes amount to when their probabilities
         are pooled (the room's are ``softmax(k * mean of log p)``, ``k =
         min(room_evidence, nodes in the room)``).
+    doorway_class : int or str, default=None
+        The label of doorways, for the doorway rule
+        (:func:`~sklearn_gvgplace.fusion.doorway_rule`): after the fusion
+        and the room vote, each room is labelled by its nodes' mean
+        probabilities, and a node in a narrow passage where rooms of
+        different labels meet becomes a doorway. The passages come from the
+        input (``MultiLayerGVGTransformer(room_door_width=...)``). The rule
+        acts only when ``doorway_class`` is one of ``classes_``: a model of
+        a label space without doorways is left as it is. None (the paper)
+        switches it off. It acts at prediction only.
+    doorway_confidence : float in (0.5, 1], default=0.6
+        ``confidence`` of :func:`~sklearn_gvgplace.fusion.doorway_rule`:
+        the doorway probability a doorway node gets at least.
 
     Attributes
     ----------
@@ -128,6 +142,8 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         "fusion": [StrOptions({"confidence_tree", "mean"})],
         "room_vote": [Interval(Real, 0, 1, closed="both")],
         "room_evidence": [Interval(Real, 0, None, closed="left")],
+        "doorway_class": [Integral, str, None],
+        "doorway_confidence": [Interval(Real, 0.5, 1, closed="right")],
     }
 
     def __init__(
@@ -138,12 +154,16 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         fusion="confidence_tree",
         room_vote=0.0,
         room_evidence=2.0,
+        doorway_class=None,
+        doorway_confidence=0.6,
     ):
         self.estimator = estimator
         self.use_completeness = use_completeness
         self.fusion = fusion
         self.room_vote = room_vote
         self.room_evidence = room_evidence
+        self.doorway_class = doorway_class
+        self.doorway_confidence = doorway_confidence
 
     # ------------------------------------------------------------------ input
     def _layers(self, X, *, reset, y=None):
@@ -302,18 +322,50 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
     def _fuse(self, X):
         """The layers, their outputs, the fused probabilities of the layer-1
         rows and the fused codes (indices into ``classes_``), after the room
-        vote."""
+        vote and the doorway rule."""
         check_is_fitted(self)
         layered, _ = self._layers(X, reset=False)
         rooms = self._rooms_of(layered)
+        doorway = self._doorway_column()
+        door_rooms = None
+        if doorway is not None:
+            door_rooms = self._door_rooms_of(layered)
         outputs = self._layer_outputs(layered)
         layered, outputs, proba, codes = self._fuse_layers(layered, outputs)
         if rooms is not None:
             proba = room_vote(
                 proba, rooms, weight=self.room_vote, evidence=self.room_evidence
             )
+        if door_rooms is not None:
+            proba = doorway_rule(
+                proba,
+                layered.rooms,
+                door_rooms,
+                doorway=doorway,
+                confidence=self.doorway_confidence,
+            )
+        if rooms is not None or door_rooms is not None:
             codes = proba.argmax(axis=1)
         return layered, outputs, proba, codes
+
+    def _doorway_column(self):
+        """Column of ``doorway_class`` in ``classes_``, or None when the rule
+        is off or the model has no doorways."""
+        if self.doorway_class is None:
+            return None
+        hits = [i for i, c in enumerate(self.classes_) if c == self.doorway_class]
+        return hits[0] if hits else None
+
+    def _door_rooms_of(self, layered):
+        """The rooms meeting at each row, for the doorway rule."""
+        if layered.rooms is None or layered.door_rooms is None:
+            raise ValueError(
+                f"doorway_class={self.doorway_class!r} needs the rooms of the maps "
+                "and their doorways: give the fuser the output of "
+                "MultiLayerGVGTransformer(room_door_width=...) (for example 0.9), "
+                "or set doorway_class=None."
+            )
+        return layered.door_rooms
 
     def _rooms_of(self, layered):
         """The rows' rooms when ``room_vote`` asks for them, else None."""

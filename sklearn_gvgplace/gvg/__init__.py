@@ -2,6 +2,6 @@
 occupancy grids."""
 
 from ._extract import extract_gvg
-from ._rooms import node_rooms, segment_rooms
+from ._rooms import node_doorways, node_rooms, segment_rooms
 
-__all__ = ["extract_gvg", "node_rooms", "segment_rooms"]
+__all__ = ["extract_gvg", "node_doorways", "node_rooms", "segment_rooms"]

@@ -8,13 +8,13 @@ from scipy import ndimage
 from .._graph import OccupancyGrid, PlaceGraph
 from ._extract import _clearance_map
 
-__all__ = ["node_rooms", "segment_rooms"]
+__all__ = ["node_doorways", "node_rooms", "segment_rooms"]
 
 # Clearance levels, in metres, at which the free space is cut into pieces.
 _LEVEL_STEP = 0.1
 
 
-def _check_length(value, name, *, allow_zero=False):
+def _check_length(value, name, *, allow_zero=False, caller="segment_rooms"):
     if (
         isinstance(value, bool)
         or not isinstance(value, numbers.Real)
@@ -24,7 +24,7 @@ def _check_length(value, name, *, allow_zero=False):
     ):
         sign = ">= 0" if allow_zero else "> 0"
         raise ValueError(
-            f"segment_rooms: {name} must be a finite number {sign}, got {value!r}."
+            f"{caller}: {name} must be a finite number {sign}, got {value!r}."
         )
     return float(value)
 
@@ -189,3 +189,133 @@ def node_rooms(graph, rooms=None, **params):
     room = np.zeros(graph.n_nodes, dtype=np.int64)
     room[inside] = rooms[rows[inside], cols[inside]]
     return room
+
+
+def _disc_offsets(radius_m, res, *, strict):
+    """Cell offsets (rows, cols) of the disc of ``radius_m`` metres around a cell."""
+    r = int(np.ceil(radius_m / res))
+    dr, dc = np.mgrid[-r : r + 1, -r : r + 1]
+    dist = np.hypot(dr, dc) * res
+    inside = dist < radius_m if strict else dist <= radius_m
+    return dr[inside], dc[inside]
+
+
+def _distinct_per_row(values, n_keep):
+    """The first ``n_keep`` distinct positive values of each row, 0-padded."""
+    values = np.sort(values, axis=1)
+    new = np.ones(values.shape, dtype=bool)
+    new[:, 1:] = values[:, 1:] != values[:, :-1]
+    new &= values > 0
+    rank = np.cumsum(new, axis=1) - 1
+    keep = new & (rank < n_keep)
+    out = np.zeros((values.shape[0], n_keep), dtype=np.int64)
+    rows = np.nonzero(keep)[0]
+    out[rows, rank[keep]] = values[keep]
+    return out, new.sum(axis=1)
+
+
+def node_doorways(graph, rooms, *, reach=0.5, max_clearance=0.7, max_rooms=4):
+    """The rooms each node may be a doorway between.
+
+    A node is a doorway candidate when it stands in a narrow passage (an
+    obstacle closer than ``max_clearance``) and the free cells within
+    ``reach`` of it belong to two rooms or more: the rooms meet there, at a
+    door. Whether it is a doorway depends on what the rooms are, which only
+    a classifier says: :func:`~sklearn_gvgplace.fusion.doorway_rule` calls
+    a candidate a doorway when its rooms have different labels (an office
+    and the corridor it opens on).
+
+    Parameters
+    ----------
+    graph : PlaceGraph
+        A map with its ``grid``.
+    rooms : ndarray of shape graph.grid.shape
+        A segmentation of the grid (:func:`segment_rooms`).
+    reach : float, default=0.5
+        Radius in metres around the node in which rooms are looked for.
+    max_clearance : float, default=0.7
+        A node is in a narrow passage when an obstacle (or an unknown cell,
+        or the grid's edge) lies closer than this, in metres.
+    max_rooms : int, default=4
+        How many rooms are kept per node, the lowest numbers first.
+
+    Returns
+    -------
+    door_rooms : ndarray of shape (n_nodes, max_rooms), dtype int64
+        The rooms (numbers of ``rooms``) that meet at each candidate, padded
+        with 0; a row of zeros for a node that is no candidate (not in a
+        narrow passage, fewer than two rooms within reach, or outside the
+        grid).
+
+    See Also
+    --------
+    segment_rooms : the rooms of a grid.
+    sklearn_gvgplace.fusion.doorway_rule : the doorways, given room labels.
+
+    Examples
+    --------
+    Two rooms joined by a 0.8 m door; a node in the door and one in a room:
+
+    >>> import numpy as np
+    >>> from sklearn_gvgplace import OccupancyGrid, PlaceGraph
+    >>> from sklearn_gvgplace.gvg import node_doorways, segment_rooms
+    >>> occ = np.ones((90, 170), dtype=bool)
+    >>> occ[5:85, 5:85] = occ[5:85, 86:166] = False
+    >>> occ[37:53, 85] = False
+    >>> grid = OccupancyGrid.from_occupied(occ, resolution=0.05)
+    >>> g = PlaceGraph(grid.cell_to_world([45, 45], [85, 40]), [[0, 1]], grid=grid)
+    >>> node_doorways(g, segment_rooms(grid)).tolist()
+    [[1, 2, 0, 0], [0, 0, 0, 0]]
+    """
+    if not isinstance(graph, PlaceGraph) or graph.grid is None:
+        raise ValueError(
+            "node_doorways expects a PlaceGraph with an occupancy grid, got "
+            f"{getattr(graph, 'name', type(graph).__name__)!r} without one."
+        )
+    reach = _check_length(reach, "reach", caller="node_doorways")
+    max_clearance = _check_length(
+        max_clearance, "max_clearance", caller="node_doorways"
+    )
+    if (
+        isinstance(max_rooms, bool)
+        or not isinstance(max_rooms, numbers.Integral)
+        or max_rooms < 2
+    ):
+        raise ValueError(
+            f"node_doorways: max_rooms must be an int >= 2, got {max_rooms!r}."
+        )
+    grid = graph.grid
+    rooms = np.asarray(rooms)
+    if rooms.shape != grid.shape:
+        raise ValueError(
+            f"map {graph.name!r}: rooms has shape {rooms.shape}, the grid {grid.shape}."
+        )
+    h, w = grid.shape
+    res = grid.resolution
+    rows, cols = grid.world_to_cell(graph.positions)
+    out = np.zeros((graph.n_nodes, max_rooms), dtype=np.int64)
+    inside = np.flatnonzero((rows >= 0) & (rows < h) & (cols >= 0) & (cols < w))
+    if inside.size == 0:
+        return out
+    blocked = grid.obstacle_mask(unknown="occupied")
+    near_r, near_c = _disc_offsets(max_clearance, res, strict=True)
+    reach_r, reach_c = _disc_offsets(reach, res, strict=False)
+    # Nodes in chunks: each looks at a few hundred cells around it.
+    chunk = max(1, 2**21 // max(near_r.size, reach_r.size))
+    for start in range(0, inside.size, chunk):
+        nodes = inside[start : start + chunk]
+        r = rows[nodes, None] + near_r
+        c = cols[nodes, None] + near_c
+        off_grid = (r < 0) | (r >= h) | (c < 0) | (c >= w)
+        narrow = (off_grid | blocked[np.clip(r, 0, h - 1), np.clip(c, 0, w - 1)]).any(
+            axis=1
+        )
+        nodes = nodes[narrow]
+        if nodes.size == 0:
+            continue
+        r = np.clip(rows[nodes, None] + reach_r, 0, h - 1)
+        c = np.clip(cols[nodes, None] + reach_c, 0, w - 1)
+        found, n_found = _distinct_per_row(rooms[r, c], max_rooms)
+        meeting = n_found >= 2
+        out[nodes[meeting]] = found[meeting]
+    return out

@@ -9,7 +9,7 @@ from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
 from .._graph import NodeTable
-from ..gvg import node_rooms
+from ..gvg import node_doorways, node_rooms, segment_rooms
 from ..utils import symmetric_csr
 from ..utils._parallel import parallel_starmap
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MISS
@@ -161,6 +161,11 @@ class LayeredGraph:
         (``MultiLayerGVGTransformer(room_door_width=None)``). A callable
         that returns them is called when ``rooms`` is first read: only
         prediction needs them, so a fit does not segment its maps.
+    door_rooms : ndarray of shape (n_rows, n_door_rooms) or callable, default=None
+        The rooms (numbered as ``rooms``) that meet in the narrow passage a
+        layer-0 row stands in, padded with -1; a row of -1 for a row in no
+        such passage (:func:`~sklearn_gvgplace.gvg.node_doorways`). None or
+        a callable, as ``rooms``.
 
     Examples
     --------
@@ -177,10 +182,11 @@ class LayeredGraph:
     [0, 0, 0, 0]
     """
 
-    def __init__(self, layers, map_ids, rooms=None):
+    def __init__(self, layers, map_ids, rooms=None, door_rooms=None):
         self.layers = list(layers)
         self.map_ids = np.asarray(map_ids)
         self._rooms = rooms
+        self._door_rooms = door_rooms
 
     @property
     def rooms(self):
@@ -190,6 +196,16 @@ class LayeredGraph:
         if self._rooms is not None:
             self._rooms = np.asarray(self._rooms, dtype=np.int64)
         return self._rooms
+
+    @property
+    def door_rooms(self):
+        """Rooms meeting at each layer-0 row (-1: padding), or None; see
+        Parameters."""
+        if callable(self._door_rooms):
+            self._door_rooms = self._door_rooms()
+        if self._door_rooms is not None:
+            self._door_rooms = np.asarray(self._door_rooms, dtype=np.int64)
+        return self._door_rooms
 
     @property
     def n_layers(self):
@@ -305,6 +321,9 @@ def graph_weights(
 #: small on a big map.
 _EDGE_BLOCK = 8192
 
+# Rooms kept per node in a doorway (node_doorways' max_rooms).
+_DOOR_ROOMS = 4
+
 
 def _edge_weights(
     edges,
@@ -413,10 +432,20 @@ class MultiLayerGVGTransformer(
         each map's occupancy grid is split into rooms at the passages
         narrower than it (:func:`~sklearn_gvgplace.gvg.segment_rooms`) and
         the output's ``rooms`` gives each layer-1 node its room. The nodes
-        of a map without a grid are in no room.
+        of a map without a grid are in no room. The output's
+        ``door_rooms`` gives, for the nodes in a narrow passage, the rooms
+        that meet there (for ``ConfidenceTreeFuser(doorway_class=...)``).
     room_max_area : float, default=20.0
         ``max_room_area`` of :func:`~sklearn_gvgplace.gvg.segment_rooms`, in
         square metres.
+    doorway_reach : float, default=0.5
+        ``reach`` of :func:`~sklearn_gvgplace.gvg.node_doorways`: the radius
+        in metres around a node in which the rooms meeting at it are
+        looked for.
+    doorway_max_clearance : float, default=0.7
+        ``max_clearance`` of :func:`~sklearn_gvgplace.gvg.node_doorways`: a
+        node is in a narrow passage when an obstacle is closer than this,
+        in metres.
     n_jobs : int, default=None
         Maps are independent: they run in parallel threads (the numba kernels
         release the GIL). ``None`` means 1, -1 all cores.
@@ -461,6 +490,8 @@ class MultiLayerGVGTransformer(
         "map_scale": [Interval(Real, 0, None, closed="neither"), None],
         "room_door_width": [Interval(Real, 0, None, closed="neither"), None],
         "room_max_area": [Interval(Real, 0, None, closed="neither")],
+        "doorway_reach": [Interval(Real, 0, None, closed="neither")],
+        "doorway_max_clearance": [Interval(Real, 0, None, closed="neither")],
         "n_jobs": [Integral, None],
     }
 
@@ -481,6 +512,8 @@ class MultiLayerGVGTransformer(
         map_scale=None,
         room_door_width=None,
         room_max_area=20.0,
+        doorway_reach=0.5,
+        doorway_max_clearance=0.7,
         n_jobs=None,
     ):
         self.n_layers = n_layers
@@ -497,6 +530,8 @@ class MultiLayerGVGTransformer(
         self.map_scale = map_scale
         self.room_door_width = room_door_width
         self.room_max_area = room_max_area
+        self.doorway_reach = doorway_reach
+        self.doorway_max_clearance = doorway_max_clearance
         self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
@@ -646,35 +681,64 @@ class MultiLayerGVGTransformer(
                     angles=angles,
                 )
             )
-        rooms = None
-        if self.room_door_width is not None:
-            rooms = functools.partial(self._rooms, X, n_jobs)
-        return LayeredGraph(layers, X.map_ids, rooms)
+        if self.room_door_width is None:
+            return LayeredGraph(layers, X.map_ids)
+        # Rooms and doorways are computed together when either is first read.
+        regions = functools.cache(functools.partial(self._regions, X, n_jobs))
+        return LayeredGraph(
+            layers,
+            X.map_ids,
+            rooms=lambda: regions()[0],
+            door_rooms=lambda: regions()[1],
+        )
 
-    def _rooms(self, X, n_jobs):
-        """Each row's room, numbered across the maps (-1: none)."""
-        rooms_of = functools.partial(
-            node_rooms,
+    def _map_regions(self, graph):
+        """The rooms of a map's nodes and the rooms meeting at them."""
+        rooms = segment_rooms(
+            graph.grid,
             door_width=self.room_door_width,
             max_room_area=self.room_max_area,
         )
+        return node_rooms(graph, rooms), node_doorways(
+            graph,
+            rooms,
+            reach=self.doorway_reach,
+            max_clearance=self.doorway_max_clearance,
+            max_rooms=_DOOR_ROOMS,
+        )
+
+    def _regions(self, X, n_jobs):
+        """Each row's room and the rooms meeting at it, numbered across the
+        maps (-1: none)."""
         with_grid = [g for g in X.graphs if g.grid is not None]
         per_map = iter(
             parallel_starmap(
-                rooms_of, [(g,) for g in with_grid], n_jobs=n_jobs, prefer="threads"
+                self._map_regions,
+                [(g,) for g in with_grid],
+                n_jobs=n_jobs,
+                prefer="threads",
             )
         )
-        rooms, offset = [], 0
+        rooms, doors, offset = [], [], 0
         for g in X.graphs:
-            # A map without a grid has no rooms (its rows keep their own
-            # probabilities in the room vote).
-            room = next(per_map) if g.grid is not None else np.zeros(g.n_nodes, int)
+            if g.grid is None:
+                # A map without a grid has no rooms (its rows keep their own
+                # probabilities in the room vote) and no doorways.
+                room = np.zeros(g.n_nodes, dtype=np.int64)
+                door = np.zeros((g.n_nodes, _DOOR_ROOMS), dtype=np.int64)
+            else:
+                room, door = next(per_map)
             # Room 0 of a map (no room) becomes -1; the others are numbered
             # after the previous maps' rooms.
             rooms.append(np.where(room > 0, room - 1 + offset, -1))
-            offset += int(room.max(initial=0))
+            doors.append(np.where(door > 0, door - 1 + offset, -1))
+            # A room without nodes may still meet others at a node.
+            offset += max(int(room.max(initial=0)), int(door.max(initial=0)))
         # Rows follow the table's order: entry row_pos[r] of the maps' nodes.
-        return np.concatenate(rooms)[X._row_pos]
+        return (
+            np.concatenate(rooms)[X._row_pos],
+            np.concatenate(doors)[X._row_pos],
+        )
 
     def _check_table(self, X):
         if not isinstance(X, NodeTable):

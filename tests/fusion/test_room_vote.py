@@ -119,8 +119,12 @@ def test_a_vote_without_rooms_says_what_to_set(buildings):
 def test_default_pipeline_votes_in_rooms_and_can_switch_it_off():
     params = make_gvg_pipeline().get_params()
     assert params["fuse__room_vote"] == 0.5 and params["gvg__room_door_width"] == 0.9
-    off = make_gvg_pipeline(room_vote=0).get_params()
+    off = make_gvg_pipeline(room_vote=0, doorway_class=None).get_params()
     assert off["fuse__room_vote"] == 0 and off["gvg__room_door_width"] is None
+    # The doorway rule needs the rooms even without the vote.
+    rule_only = make_gvg_pipeline(room_vote=0).get_params()
+    assert rule_only["fuse__doorway_class"] == 4
+    assert rule_only["gvg__room_door_width"] == 0.9
 
 
 def test_the_room_parameters_survive_saving(buildings, tmp_path):

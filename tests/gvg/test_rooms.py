@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sklearn_gvgplace import OccupancyGrid, PlaceGraph
-from sklearn_gvgplace.gvg import node_rooms, segment_rooms
+from sklearn_gvgplace.gvg import node_doorways, node_rooms, segment_rooms
 
 RES = 0.05
 WALL = 2  # cells: 0.1 m walls
@@ -178,3 +178,82 @@ def test_node_rooms_looks_each_node_up_in_its_cell():
         node_rooms(g, rooms[1:])
     with pytest.raises(ValueError, match="'bare' has no occupancy grid"):
         node_rooms(PlaceGraph([[0, 0]], [], name="bare"))
+
+
+def door_and_centre_nodes(occ, boxes, spec):
+    """World positions of each door's middle and each room's centre."""
+    widths, height, doors, door_rows = spec
+    h = cells(height)
+    grid = OccupancyGrid.from_occupied(occ, RES)
+    door_cells = []
+    for i in range(len(boxes) - 1):
+        d = max(cells(doors[i]), 1)
+        top = WALL + int(door_rows[i] * (h - d))
+        door_cells.append((top + d // 2, boxes[i][1].stop + WALL // 2))
+    centres = [
+        ((b[0].start + b[0].stop) // 2, (b[1].start + b[1].stop) // 2) for b in boxes
+    ]
+    rows, cols = zip(*door_cells, *centres)
+    return grid, grid.cell_to_world(list(rows), list(cols))
+
+
+@SETTINGS
+@given(rooms_strategy)
+def test_a_node_in_a_door_is_between_the_two_rooms_it_joins(spec):
+    occ, boxes = row_of_rooms(*spec)
+    grid, positions = door_and_centre_nodes(occ, boxes, spec)
+    g = PlaceGraph(positions, [], grid=grid)
+    rooms = segment_rooms(grid)
+    doors = node_doorways(g, rooms)
+    n_doors = len(boxes) - 1
+    centre_room = [int(rooms[interior(b)][0, 0]) for b in boxes]
+    for i in range(n_doors):
+        # The rooms on either side, and no other.
+        assert set(doors[i][doors[i] > 0]) == {centre_room[i], centre_room[i + 1]}
+    # A room's centre is 1.25 m or more from any wall: no passage.
+    assert not doors[n_doors:].any()
+    # Sorted, 0-padded rows.
+    assert np.all(doors[:n_doors, 2:] == 0)
+    assert np.all(doors[:n_doors, 0] < doors[:n_doors, 1])
+
+
+def test_doorways_need_a_narrow_passage_and_two_rooms():
+    # Two rooms joined by a 0.8 m door. A node by a wall, away from the door,
+    # is in a narrow passage with one room only; one off the grid is none.
+    occ, boxes = row_of_rooms([3.0, 3.0], 3.0, [0.8], [0.5])
+    grid = OccupancyGrid.from_occupied(occ, RES)
+    rooms = segment_rooms(grid)
+    by_wall = grid.cell_to_world([boxes[0][0].start + 4], [boxes[0][1].start + 20])[0]
+    g = PlaceGraph([by_wall, [-5.0, -5.0]], [], grid=grid, name="m")
+    np.testing.assert_array_equal(node_doorways(g, rooms), np.zeros((2, 4), int))
+    # A wider reach from beside the door finds both rooms; a clearance below
+    # the node's distance to the wall does not make it a passage.
+    h = cells(3.0)
+    top = WALL + int(0.5 * (h - cells(0.8)))
+    beside = grid.cell_to_world([top + cells(0.4)], [boxes[0][1].stop - 6])[0]
+    g = PlaceGraph([beside], [], grid=grid, name="m")
+    assert not node_doorways(g, rooms, reach=0.2).any()
+    assert set(node_doorways(g, rooms, reach=0.6)[0]) - {0} == {1, 2}
+    assert not node_doorways(g, rooms, reach=0.6, max_clearance=0.2).any()
+    assert node_doorways(g, rooms, max_rooms=2).shape == (1, 2)
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"reach": 0}, "node_doorways: reach must be a finite number > 0"),
+        ({"max_clearance": float("nan")}, "max_clearance"),
+        ({"max_rooms": 1}, "max_rooms must be an int >= 2"),
+        ({"max_rooms": 2.5}, "max_rooms"),
+    ],
+)
+def test_node_doorways_names_bad_parameters(params, message):
+    occ, _ = row_of_rooms([3.0, 3.0], 3.0, [0.8], [0.5])
+    grid = OccupancyGrid.from_occupied(occ, RES)
+    g = PlaceGraph([[1.0, 1.0]], [], grid=grid)
+    with pytest.raises(ValueError, match=message):
+        node_doorways(g, segment_rooms(grid), **params)
+    with pytest.raises(ValueError, match="rooms has shape"):
+        node_doorways(g, np.zeros((3, 3), int))
+    with pytest.raises(ValueError, match="with an occupancy grid"):
+        node_doorways(PlaceGraph([[0, 0]], [], name="bare"), np.zeros((3, 3), int))
