@@ -82,7 +82,14 @@ SECTIONS = [
         [
             (
                 "Functions",
-                ["extract_gvg", "segment_rooms", "node_rooms", "node_doorways"],
+                [
+                    "extract_gvg",
+                    "segment_rooms",
+                    "node_rooms",
+                    "node_doorways",
+                    "room_shapes",
+                    "ROOM_SHAPE_FEATURES",
+                ],
             )
         ],
     ),

@@ -21,6 +21,7 @@ def make_gvg_pipeline(
     use_completeness=None,
     room_vote=0.5,
     room_door_width=0.9,
+    room_shape=1.0,
     doorway_class=4,
     random_state=None,
     n_jobs=None,
@@ -104,6 +105,11 @@ def make_gvg_pipeline(
         Passages narrower than this (metres) separate rooms
         (``room_door_width`` of the transformer; unused when ``room_vote=0``
         and ``doorway_class=None``).
+    room_shape : float, default=1.0
+        ``room_shape`` of the fuser: ``fit`` also trains a classifier of the
+        rooms' shapes (area, width, elongation, ...) on the labelled maps'
+        rooms, and the vote counts what a room's shape says as one more
+        look at it. 0 switches it off (it acts through the vote).
     doorway_class : int, str or None, default=4
         ``doorway_class`` of the fuser: when the training labels have this
         class, a node in a narrow passage where rooms of different labels
@@ -181,6 +187,7 @@ def make_gvg_pipeline(
                     classifier,
                     fusion=fusion,
                     room_vote=room_vote,
+                    room_shape=room_shape if room_vote > 0 else 0.0,
                     doorway_class=doorway_class,
                     use_completeness=(
                         fusion == "confidence_tree"

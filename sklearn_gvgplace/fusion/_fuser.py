@@ -93,6 +93,19 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         independent looks a room's nodes amount to when their probabilities
         are pooled (the room's are ``softmax(k * mean of log p)``, ``k =
         min(room_evidence, nodes in the room)``).
+    room_shape : float, default=0.0
+        Weight of what the rooms' shapes say in the room vote. With a
+        positive weight, ``fit`` trains a classifier of the rooms' shapes
+        (:func:`~sklearn_gvgplace.gvg.room_shapes`: area, width, elongation,
+        ...; a logistic regression on the standardised features) on the
+        rooms of the labelled rows, each room labelled by the majority of
+        its labelled rows, and the vote adds ``room_shape * log(q / pi)`` to
+        each room's pooled log-probabilities: ``q`` the classifier's
+        probabilities for the room, ``pi`` the classes' shares among the
+        training rooms (so that the rooms' class frequencies, which the
+        nodes' probabilities already carry, are not counted twice). 1 counts
+        the shape as one more look at the room. It acts through the vote
+        (``room_vote > 0``); 0 (the paper) neither fits nor uses it.
     doorway_class : int or str, default=None
         The label of doorways, for the doorway rule
         (:func:`~sklearn_gvgplace.fusion.doorway_rule`): after the fusion
@@ -113,6 +126,12 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         The fitted clone of each layer, bottom first.
     classes_ : ndarray
         Labels seen in the labelled rows (``y != -1``) of layer 1.
+    room_shape_classifier_ : Pipeline
+        The classifier of the rooms' shapes (``room_shape > 0`` only): its
+        classes are indices into ``classes_``.
+    room_shape_prior_ : ndarray of shape (n_classes,)
+        Share of each class among its training rooms (``room_shape > 0``
+        only).
     n_layers_ : int
         Number of layers of the training data.
     n_features_in_ : int
@@ -142,6 +161,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         "fusion": [StrOptions({"confidence_tree", "mean"})],
         "room_vote": [Interval(Real, 0, 1, closed="both")],
         "room_evidence": [Interval(Real, 0, None, closed="left")],
+        "room_shape": [Interval(Real, 0, None, closed="left")],
         "doorway_class": [Integral, str, None],
         "doorway_confidence": [Interval(Real, 0.5, 1, closed="right")],
     }
@@ -154,6 +174,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         fusion="confidence_tree",
         room_vote=0.0,
         room_evidence=2.0,
+        room_shape=0.0,
         doorway_class=None,
         doorway_confidence=0.6,
     ):
@@ -164,6 +185,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         self.room_evidence = room_evidence
         self.doorway_class = doorway_class
         self.doorway_confidence = doorway_confidence
+        self.room_shape = room_shape
 
     # ------------------------------------------------------------------ input
     def _layers(self, X, *, reset, y=None):
@@ -276,7 +298,64 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                     stacklevel=2,
                 )
             self.estimators_.append(est)
+        if self.room_shape > 0:
+            self._fit_room_shapes(layered, y, labelled)
         return self
+
+    def _fit_room_shapes(self, layered, y, labelled):
+        """The classifier of the rooms' shapes, on the rooms of labelled rows."""
+        from sklearn.linear_model import LogisticRegression
+        from sklearn.pipeline import make_pipeline
+        from sklearn.preprocessing import StandardScaler
+
+        rooms = layered.rooms
+        if rooms is None or layered.room_shapes is None:
+            raise ValueError(
+                f"room_shape={self.room_shape} needs the rooms of the maps: give the "
+                "fuser the output of MultiLayerGVGTransformer(room_door_width=...) "
+                "(for example 0.9), or set room_shape=0."
+            )
+        rows = labelled & (rooms >= 0)
+        ids, inverse = np.unique(rooms[rows], return_inverse=True)
+        counts = np.zeros((ids.size, self.classes_.size))
+        np.add.at(counts, (inverse, np.searchsorted(self.classes_, y[rows])), 1)
+        # Each room takes the majority of its labelled rows (ties: the first
+        # class).
+        room_label = counts.argmax(axis=1)
+        if np.unique(room_label).size < 2:
+            raise ValueError(
+                f"room_shape={self.room_shape}: the labelled rows lie in rooms of "
+                f"{np.unique(room_label).size} class(es); the shape classifier "
+                "needs two or more. Set room_shape=0."
+            )
+        self.room_shape_classifier_ = make_pipeline(
+            StandardScaler(), LogisticRegression(max_iter=1000)
+        ).fit(layered.room_shapes[ids], room_label)
+        self.room_shape_prior_ = np.bincount(
+            room_label, minlength=self.classes_.size
+        ) / float(ids.size)
+
+    def _room_shape_evidence(self, layered, rooms):
+        """``room_shape * log(q / pi)`` of every row's room (0 in no room, and
+        for classes no training room had)."""
+        if not hasattr(self, "room_shape_classifier_"):
+            raise ValueError(
+                f"room_shape={self.room_shape}, but this fuser was fitted with "
+                "room_shape=0, so it has no classifier of the rooms' shapes: refit "
+                "it with room_shape > 0."
+            )
+        shapes = layered.room_shapes
+        evidence = np.zeros((rooms.size, self.classes_.size))
+        known = rooms >= 0
+        if shapes is None or not known.any():
+            return evidence
+        clf = self.room_shape_classifier_
+        seen = clf.classes_
+        q = np.clip(clf.predict_proba(shapes), 1e-6, 1.0)
+        ratio = np.zeros((shapes.shape[0], self.classes_.size))
+        ratio[:, seen] = np.log(q) - np.log(self.room_shape_prior_[seen])
+        evidence[known] = self.room_shape * ratio[rooms[known]]
+        return evidence
 
     @staticmethod
     def _layer_param(value, layer, n_rows):
@@ -334,7 +413,15 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         layered, outputs, proba, codes = self._fuse_layers(layered, outputs)
         if rooms is not None:
             proba = room_vote(
-                proba, rooms, weight=self.room_vote, evidence=self.room_evidence
+                proba,
+                rooms,
+                weight=self.room_vote,
+                evidence=self.room_evidence,
+                room_log_likelihood=(
+                    self._room_shape_evidence(layered, rooms)
+                    if self.room_shape > 0
+                    else None
+                ),
             )
         if door_rooms is not None:
             proba = doorway_rule(

@@ -25,7 +25,7 @@ def _check_share(value, name, upper=None):
     return float(value)
 
 
-def room_vote(proba, rooms, *, weight=0.5, evidence=2.0):
+def room_vote(proba, rooms, *, weight=0.5, evidence=2.0, room_log_likelihood=None):
     """Mix each row's class probabilities with its room's pooled ones.
 
     The rows of a room (the nodes of one room of a map) pool their
@@ -36,7 +36,9 @@ def room_vote(proba, rooms, *, weight=0.5, evidence=2.0):
     count the room's nodes as ``k`` independent looks at the room, so that a
     room whose nodes agree is surer than any one of them. Neighbouring nodes
     see almost the same scene, so a room is worth a few looks, not one per
-    node. Each row then takes ``(1 - weight) * p + weight * room``.
+    node. Other evidence about the room (what its shape says,
+    ``room_log_likelihood``) adds to the room's log-probabilities before
+    the softmax. Each row then takes ``(1 - weight) * p + weight * room``.
 
     Parameters
     ----------
@@ -51,6 +53,11 @@ def room_vote(proba, rooms, *, weight=0.5, evidence=2.0):
     evidence : float, default=2.0
         How many independent looks a room's nodes amount to (at most its
         number of nodes); 0 makes the room's probabilities uniform.
+    room_log_likelihood : array-like of shape (n_rows, n_classes), default=None
+        Log-likelihood ratio of each class given other evidence about the
+        row's room (the same for the rows of one room: the rows' mean is
+        used), added to the room's pooled log-probabilities. None adds
+        nothing.
 
     Returns
     -------
@@ -94,6 +101,17 @@ def room_vote(proba, rooms, *, weight=0.5, evidence=2.0):
     sums = np.zeros((counts.size, proba.shape[1]))
     np.add.at(sums, inverse, log_p)
     looks = np.minimum(evidence, counts)[:, None]
-    pooled = np.exp(log_softmax(looks * sums / counts[:, None], axis=1))
+    logits = looks * sums / counts[:, None]
+    if room_log_likelihood is not None:
+        extra = np.asarray(room_log_likelihood, dtype=np.float64)
+        if extra.shape != proba.shape or not np.all(np.isfinite(extra)):
+            raise ValueError(
+                "room_vote: room_log_likelihood must be finite, of the shape of "
+                f"proba {proba.shape}; got shape {extra.shape}."
+            )
+        per_room = np.zeros_like(sums)
+        np.add.at(per_room, inverse, extra[known])
+        logits += per_room / counts[:, None]
+    pooled = np.exp(log_softmax(logits, axis=1))
     voted[known] = (1 - weight) * proba[known] + weight * pooled[inverse]
     return voted

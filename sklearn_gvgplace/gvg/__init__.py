@@ -2,6 +2,19 @@
 occupancy grids."""
 
 from ._extract import extract_gvg
-from ._rooms import node_doorways, node_rooms, segment_rooms
+from ._rooms import (
+    ROOM_SHAPE_FEATURES,
+    node_doorways,
+    node_rooms,
+    room_shapes,
+    segment_rooms,
+)
 
-__all__ = ["extract_gvg", "node_doorways", "node_rooms", "segment_rooms"]
+__all__ = [
+    "ROOM_SHAPE_FEATURES",
+    "extract_gvg",
+    "node_doorways",
+    "node_rooms",
+    "room_shapes",
+    "segment_rooms",
+]

@@ -8,7 +8,13 @@ from scipy import ndimage
 from .._graph import OccupancyGrid, PlaceGraph
 from ._extract import _clearance_map
 
-__all__ = ["node_doorways", "node_rooms", "segment_rooms"]
+__all__ = [
+    "ROOM_SHAPE_FEATURES",
+    "node_doorways",
+    "node_rooms",
+    "room_shapes",
+    "segment_rooms",
+]
 
 # Clearance levels, in metres, at which the free space is cut into pieces.
 _LEVEL_STEP = 0.1
@@ -319,3 +325,100 @@ def node_doorways(graph, rooms, *, reach=0.5, max_clearance=0.7, max_rooms=4):
         meeting = n_found >= 2
         out[nodes[meeting]] = found[meeting]
     return out
+
+
+#: Names of the columns of :func:`room_shapes`.
+ROOM_SHAPE_FEATURES = (
+    "log_area",
+    "max_clearance",
+    "mean_clearance",
+    "log_elongation",
+    "solidity",
+    "log_width",
+)
+
+
+def room_shapes(grid, rooms):
+    """Shape features of the rooms of a map, in metres.
+
+    What a room's outline says of what it is: corridors are long and
+    narrow, offices small and compact, halls and labs large. One row per
+    room, with the columns of :data:`ROOM_SHAPE_FEATURES`:
+
+    - ``log_area``: natural log of the area in m²;
+    - ``max_clearance``, ``mean_clearance``: the largest and the mean
+      distance in metres from the room's cells to the nearest obstacle
+      (half the width of its widest point, and how open it is);
+    - ``log_elongation``: log of the ratio of the lengths of the major and
+      minor axes of the ellipse with the room's second moments;
+    - ``solidity``: area over the area of its convex hull;
+    - ``log_width``: log of the minor axis' length in metres.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The map (unknown cells and the world outside the grid block, as in
+        :func:`segment_rooms`).
+    rooms : ndarray of shape grid.shape
+        A segmentation of the grid (:func:`segment_rooms`): 0 for no room,
+        rooms numbered from 1.
+
+    Returns
+    -------
+    shapes : ndarray of shape (rooms.max(), 6)
+        Row ``k`` describes room ``k + 1``; a number without cells gets a
+        row of zeros.
+
+    See Also
+    --------
+    segment_rooms : the rooms of a grid.
+    sklearn_gvgplace.ConfidenceTreeFuser : classifies the rooms by their
+        shapes (``room_shape``).
+
+    Examples
+    --------
+    A 4 m x 4 m room and a 1.5 m x 12 m corridor joined by a door:
+
+    >>> import numpy as np
+    >>> from sklearn_gvgplace import OccupancyGrid
+    >>> from sklearn_gvgplace.gvg import room_shapes, segment_rooms
+    >>> occ = np.ones((90, 350), dtype=bool)
+    >>> occ[5:85, 5:85] = False                  # the room
+    >>> occ[30:60, 86:326] = False               # the corridor
+    >>> occ[37:53, 85] = False                   # the door
+    >>> grid = OccupancyGrid.from_occupied(occ, resolution=0.05)
+    >>> shapes = room_shapes(grid, segment_rooms(grid))
+    >>> np.exp(shapes[:, 0]).round(0).tolist()   # areas in m2
+    [16.0, 18.0]
+    >>> bool(shapes[1, 3] > shapes[0, 3] + 1)    # the corridor is elongated
+    True
+    """
+    from skimage.measure import regionprops
+
+    if not isinstance(grid, OccupancyGrid):
+        raise ValueError(
+            f"room_shapes expects an OccupancyGrid, got {type(grid).__name__}."
+        )
+    rooms = np.asarray(rooms)
+    if rooms.shape != grid.shape or not np.issubdtype(rooms.dtype, np.integer):
+        raise ValueError(
+            f"room_shapes: rooms must be integers of the grid's shape "
+            f"{grid.shape}, got {rooms.dtype} of shape {rooms.shape}."
+        )
+    res = grid.resolution
+    free = np.pad(~grid.obstacle_mask(unknown="occupied"), 1, constant_values=False)
+    clearance = _clearance_map(free, res)[1:-1, 1:-1]
+    shapes = np.zeros((int(rooms.max(initial=0)), len(ROOM_SHAPE_FEATURES)))
+    for room in regionprops(np.maximum(rooms, 0), intensity_image=clearance):
+        # Axes of one-cell-wide rooms are 0: count them one cell long.
+        major = max(room.axis_major_length, 1.0) * res
+        minor = max(room.axis_minor_length, 1.0) * res
+        shapes[room.label - 1] = (
+            np.log(room.area * res * res),
+            room.intensity_max,
+            room.intensity_mean,
+            np.log(major / minor),
+            room.solidity,
+            np.log(minor),
+        )
+    return shapes

@@ -9,7 +9,13 @@ from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
 from .._graph import NodeTable
-from ..gvg import node_doorways, node_rooms, segment_rooms
+from ..gvg import (
+    ROOM_SHAPE_FEATURES,
+    node_doorways,
+    node_rooms,
+    room_shapes,
+    segment_rooms,
+)
 from ..utils import symmetric_csr
 from ..utils._parallel import parallel_starmap
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MISS
@@ -166,6 +172,10 @@ class LayeredGraph:
         layer-0 row stands in, padded with -1; a row of -1 for a row in no
         such passage (:func:`~sklearn_gvgplace.gvg.node_doorways`). None or
         a callable, as ``rooms``.
+    room_shapes : ndarray of shape (n_rooms, 6) or callable, default=None
+        Shape features of every room (:func:`~sklearn_gvgplace.gvg.room_shapes`),
+        row ``r`` for room number ``r`` of ``rooms``. None or a callable, as
+        ``rooms``.
 
     Examples
     --------
@@ -182,11 +192,12 @@ class LayeredGraph:
     [0, 0, 0, 0]
     """
 
-    def __init__(self, layers, map_ids, rooms=None, door_rooms=None):
+    def __init__(self, layers, map_ids, rooms=None, door_rooms=None, room_shapes=None):
         self.layers = list(layers)
         self.map_ids = np.asarray(map_ids)
         self._rooms = rooms
         self._door_rooms = door_rooms
+        self._room_shapes = room_shapes
 
     @property
     def rooms(self):
@@ -206,6 +217,16 @@ class LayeredGraph:
         if self._door_rooms is not None:
             self._door_rooms = np.asarray(self._door_rooms, dtype=np.int64)
         return self._door_rooms
+
+    @property
+    def room_shapes(self):
+        """Shape features of every room (row r: room r), or None; see
+        Parameters."""
+        if callable(self._room_shapes):
+            self._room_shapes = self._room_shapes()
+        if self._room_shapes is not None:
+            self._room_shapes = np.asarray(self._room_shapes, dtype=np.float64)
+        return self._room_shapes
 
     @property
     def n_layers(self):
@@ -690,22 +711,25 @@ class MultiLayerGVGTransformer(
             X.map_ids,
             rooms=lambda: regions()[0],
             door_rooms=lambda: regions()[1],
+            room_shapes=lambda: regions()[2],
         )
 
     def _map_regions(self, graph):
-        """The rooms of a map's nodes and the rooms meeting at them."""
+        """The rooms of a map's nodes, the rooms meeting at them and the
+        shapes of the map's rooms."""
         rooms = segment_rooms(
             graph.grid,
             door_width=self.room_door_width,
             max_room_area=self.room_max_area,
         )
-        return node_rooms(graph, rooms), node_doorways(
+        doors = node_doorways(
             graph,
             rooms,
             reach=self.doorway_reach,
             max_clearance=self.doorway_max_clearance,
             max_rooms=_DOOR_ROOMS,
         )
+        return node_rooms(graph, rooms), doors, room_shapes(graph.grid, rooms)
 
     def _regions(self, X, n_jobs):
         """Each row's room and the rooms meeting at it, numbered across the
@@ -719,25 +743,27 @@ class MultiLayerGVGTransformer(
                 prefer="threads",
             )
         )
-        rooms, doors, offset = [], [], 0
+        rooms, doors, shapes, offset = [], [], [], 0
         for g in X.graphs:
             if g.grid is None:
                 # A map without a grid has no rooms (its rows keep their own
                 # probabilities in the room vote) and no doorways.
                 room = np.zeros(g.n_nodes, dtype=np.int64)
                 door = np.zeros((g.n_nodes, _DOOR_ROOMS), dtype=np.int64)
+                shape = np.zeros((0, len(ROOM_SHAPE_FEATURES)))
             else:
-                room, door = next(per_map)
-            # Room 0 of a map (no room) becomes -1; the others are numbered
+                room, door, shape = next(per_map)
+            # Room 0 of a map (no room) becomes -1; room k, number k - 1
             # after the previous maps' rooms.
             rooms.append(np.where(room > 0, room - 1 + offset, -1))
             doors.append(np.where(door > 0, door - 1 + offset, -1))
-            # A room without nodes may still meet others at a node.
-            offset += max(int(room.max(initial=0)), int(door.max(initial=0)))
+            shapes.append(shape)
+            offset += shape.shape[0]
         # Rows follow the table's order: entry row_pos[r] of the maps' nodes.
         return (
             np.concatenate(rooms)[X._row_pos],
             np.concatenate(doors)[X._row_pos],
+            np.concatenate(shapes),
         )
 
     def _check_table(self, X):

@@ -2,19 +2,16 @@
 
 import numpy as np
 import pytest
+from _room_pipelines import room_pipeline
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from sklearn.linear_model import LogisticRegression
-from sklearn.pipeline import Pipeline
 
 from sklearn_gvgplace import (
-    ConfidenceTreeFuser,
     MultiLayerGVGTransformer,
     NodeTable,
     load_model,
     save_model,
 )
-from sklearn_gvgplace.baselines import LabeledOnlyClassifier
 from sklearn_gvgplace.datasets import make_office_building
 from sklearn_gvgplace.experiments import to_label_space
 from sklearn_gvgplace.fusion import doorway_rule, room_vote
@@ -130,19 +127,8 @@ def mozos_buildings():
 
 
 def pipeline(doorway_class, fusion="mean", room_vote=0.5):
-    return Pipeline(
-        [
-            ("gvg", MultiLayerGVGTransformer(n_layers=2, room_door_width=0.9)),
-            (
-                "fuse",
-                ConfidenceTreeFuser(
-                    LabeledOnlyClassifier(LogisticRegression(max_iter=300)),
-                    fusion=fusion,
-                    room_vote=room_vote,
-                    doorway_class=doorway_class,
-                ),
-            ),
-        ]
+    return room_pipeline(
+        fusion=fusion, room_vote=room_vote, doorway_class=doorway_class
     )
 
 
@@ -217,17 +203,8 @@ def test_a_model_without_the_doorway_class_is_left_alone(mozos_buildings):
 
 def test_the_rule_without_rooms_says_what_to_set(mozos_buildings):
     X = NodeTable.from_graphs(mozos_buildings)
-    bare = Pipeline(
-        [
-            ("gvg", MultiLayerGVGTransformer(n_layers=2)),
-            (
-                "fuse",
-                ConfidenceTreeFuser(
-                    LabeledOnlyClassifier(LogisticRegression(max_iter=300)),
-                    doorway_class=4,
-                ),
-            ),
-        ]
+    bare = room_pipeline(
+        door_width=None, fusion="confidence_tree", doorway_class=4
     ).fit(X, X.labels)
     with pytest.raises(ValueError, match=r"doorway_class=4 needs the rooms.*room_door"):
         bare.predict(X)

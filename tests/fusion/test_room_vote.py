@@ -2,13 +2,11 @@
 
 import numpy as np
 import pytest
+from _room_pipelines import room_pipeline, two_buildings
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from sklearn.linear_model import LogisticRegression
-from sklearn.pipeline import Pipeline
 
 from sklearn_gvgplace import (
-    ConfidenceTreeFuser,
     MultiLayerGVGTransformer,
     NodeTable,
     PlaceGraph,
@@ -16,18 +14,13 @@ from sklearn_gvgplace import (
     make_gvg_pipeline,
     save_model,
 )
-from sklearn_gvgplace.baselines import LabeledOnlyClassifier
-from sklearn_gvgplace.datasets import make_office_building
 from sklearn_gvgplace.fusion import room_vote
 from sklearn_gvgplace.gvg import node_rooms
 
 
 @pytest.fixture(scope="module")
 def buildings():
-    return [
-        make_office_building("corridor", scale=0.3, random_state=0),
-        make_office_building("loop", scale=0.3, random_state=1),
-    ]
+    return two_buildings()
 
 
 def same_partition(a, b):
@@ -40,19 +33,7 @@ def same_partition(a, b):
 
 
 def pipeline(room_vote, door_width=0.9, fusion="mean"):
-    return Pipeline(
-        [
-            ("gvg", MultiLayerGVGTransformer(n_layers=2, room_door_width=door_width)),
-            (
-                "fuse",
-                ConfidenceTreeFuser(
-                    LabeledOnlyClassifier(LogisticRegression(max_iter=300)),
-                    fusion=fusion,
-                    room_vote=room_vote,
-                ),
-            ),
-        ]
-    )
+    return room_pipeline(door_width=door_width, fusion=fusion, room_vote=room_vote)
 
 
 def test_rooms_follow_the_rows_and_are_numbered_across_maps(buildings):

@@ -6,7 +6,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sklearn_gvgplace import OccupancyGrid, PlaceGraph
-from sklearn_gvgplace.gvg import node_doorways, node_rooms, segment_rooms
+from sklearn_gvgplace.gvg import (
+    ROOM_SHAPE_FEATURES,
+    node_doorways,
+    node_rooms,
+    room_shapes,
+    segment_rooms,
+)
 
 RES = 0.05
 WALL = 2  # cells: 0.1 m walls
@@ -257,3 +263,54 @@ def test_node_doorways_names_bad_parameters(params, message):
         node_doorways(g, np.zeros((3, 3), int))
     with pytest.raises(ValueError, match="with an occupancy grid"):
         node_doorways(PlaceGraph([[0, 0]], [], name="bare"), np.zeros((3, 3), int))
+
+
+def test_room_shapes_measure_the_rooms_in_metres():
+    # A 4 m x 4 m room, a door, and a 1.5 m x 12 m corridor.
+    occ = np.ones((90, 350), dtype=bool)
+    occ[5:85, 5:85] = False
+    occ[30:60, 86:326] = False
+    occ[37:53, 85] = False
+    grid = OccupancyGrid.from_occupied(occ, RES)
+    rooms = segment_rooms(grid)
+    shapes = room_shapes(grid, rooms)
+    assert shapes.shape == (2, len(ROOM_SHAPE_FEATURES))
+    room, corridor = shapes[rooms[45, 40] - 1], shapes[rooms[45, 200] - 1]
+    col = {name: k for k, name in enumerate(ROOM_SHAPE_FEATURES)}
+    assert np.exp(room[col["log_area"]]) == pytest.approx(16.0, abs=0.5)
+    assert np.exp(corridor[col["log_area"]]) == pytest.approx(18.0, abs=0.5)
+    # Half the width of the widest point, give or take a cell.
+    assert room[col["max_clearance"]] == pytest.approx(2.0, abs=2 * RES)
+    assert corridor[col["max_clearance"]] == pytest.approx(0.75, abs=2 * RES)
+    assert corridor[col["log_elongation"]] > room[col["log_elongation"]] + 1.5
+    assert np.exp(corridor[col["log_width"]]) < np.exp(room[col["log_width"]]) / 2
+    assert 0.9 < room[col["solidity"]] <= 1.0
+
+
+@SETTINGS
+@given(rooms_strategy, st.integers(0, 7), st.integers(0, 7))
+def test_room_shapes_do_not_depend_on_where_the_map_lies(spec, top, left):
+    occ, _ = row_of_rooms(*spec)
+    grid = OccupancyGrid.from_occupied(occ, RES)
+    rooms = segment_rooms(grid)
+    padded = np.pad(occ, ((top, 3), (left, 5)), constant_values=True)
+    moved_grid = OccupancyGrid.from_occupied(padded, RES)
+    moved = np.pad(rooms, ((top, 3), (left, 5)))
+    np.testing.assert_allclose(
+        room_shapes(moved_grid, moved), room_shapes(grid, rooms), atol=1e-9
+    )
+    # A room number without cells gets zeros.
+    gap = np.where(rooms > 0, rooms + 1, 0)
+    shapes = room_shapes(grid, gap)
+    assert not shapes[0].any()
+    np.testing.assert_allclose(shapes[1:], room_shapes(grid, rooms))
+
+
+def test_room_shapes_names_bad_input():
+    grid = OccupancyGrid.from_occupied(np.zeros((10, 10), bool), RES)
+    with pytest.raises(ValueError, match="expects an OccupancyGrid"):
+        room_shapes(np.zeros((10, 10)), np.zeros((10, 10), int))
+    with pytest.raises(ValueError, match=r"integers of the grid's shape \(10, 10\)"):
+        room_shapes(grid, np.zeros((9, 10), int))
+    with pytest.raises(ValueError, match="integers"):
+        room_shapes(grid, np.zeros((10, 10)))
