@@ -15,7 +15,7 @@ It prints the protocol means, class-2 recall, the expected calibration
 error and each protocol's three worst maps for every ``beta``.
 
 Run: ``python benchmarks/room_shape_runs.py RUN.json[:EST] [--betas 0 0.5 1 2]
-[--with-prior]``
+[--with-prior] [--no-doorways]``
 """
 
 import argparse
@@ -75,6 +75,9 @@ def main(argv=None):
         help="do not divide q by the training rooms' class shares (the "
         "ablation: the room prior counted twice)",
     )
+    parser.add_argument(
+        "--no-doorways", action="store_true", help="leave the doorway rule out"
+    )
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
     args = parser.parse_args(argv)
     maps = load_real_maps(args.data_dir)
@@ -119,7 +122,7 @@ def main(argv=None):
         logits = looks * sums / counts[:, None] + beta * np.log(q[ids])
         pooled = np.exp(log_softmax(logits, axis=1))
         out[known] = 0.5 * proba[known] + 0.5 * pooled[inverse]
-        if 4 in classes:
+        if 4 in classes and not args.no_doorways:
             out = doorway_rule(
                 out, node_room, doors, doorway=int(np.flatnonzero(classes == 4)[0])
             )
