@@ -314,3 +314,38 @@ def test_room_shapes_names_bad_input():
         room_shapes(grid, np.zeros((9, 10), int))
     with pytest.raises(ValueError, match="integers"):
         room_shapes(grid, np.zeros((10, 10)))
+
+
+@SETTINGS
+@given(
+    rooms_strategy,
+    st.integers(0, 7),
+    st.integers(0, 7),
+    st.lists(st.tuples(st.floats(0, 1), st.floats(0, 1)), min_size=1, max_size=20),
+)
+def test_doorways_do_not_depend_on_where_the_map_lies(spec, top, left, spots):
+    occ, boxes = row_of_rooms(*spec)
+    grid, doors_and_centres = door_and_centre_nodes(occ, boxes, spec)
+    rooms = segment_rooms(grid)
+    h, w = occ.shape
+    cells = [grid.world_to_cell(doors_and_centres)]
+    cells.append(
+        (
+            np.array([int(a * (h - 1)) for a, _ in spots]),
+            np.array([int(b * (w - 1)) for _, b in spots]),
+        )
+    )
+    rows = np.concatenate([c[0] for c in cells])
+    cols = np.concatenate([c[1] for c in cells])
+    g = PlaceGraph(grid.cell_to_world(rows, cols), [], grid=grid)
+    # The same map and rooms with obstacle rows and columns around them.
+    pad = ((top, 3), (left, 5))
+    moved_grid = OccupancyGrid.from_occupied(
+        np.pad(occ, pad, constant_values=True), RES
+    )
+    moved = PlaceGraph(
+        moved_grid.cell_to_world(rows + top, cols + left), [], grid=moved_grid
+    )
+    np.testing.assert_array_equal(
+        node_doorways(moved, np.pad(rooms, pad)), node_doorways(g, rooms)
+    )
