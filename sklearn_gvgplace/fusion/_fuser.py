@@ -345,9 +345,21 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 "it with room_shape > 0."
             )
         shapes = layered.room_shapes
-        evidence = np.zeros((rooms.size, self.classes_.size))
         known = rooms >= 0
-        if shapes is None or not known.any():
+        if shapes is None or (known.any() and rooms.max() >= shapes.shape[0]):
+            raise ValueError(
+                f"room_shape={self.room_shape} needs the shape of every room of the "
+                "input (LayeredGraph.room_shapes, one row per room number); got "
+                + (
+                    "none"
+                    if shapes is None
+                    else f"{shapes.shape[0]} rows for room numbers up to {rooms.max()}"
+                )
+                + ". Give the fuser the output of "
+                "MultiLayerGVGTransformer(room_door_width=...), or set room_shape=0."
+            )
+        evidence = np.zeros((rooms.size, self.classes_.size))
+        if not known.any():
             return evidence
         clf = self.room_shape_classifier_
         seen = clf.classes_

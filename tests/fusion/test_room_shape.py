@@ -11,6 +11,7 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 from sklearn_gvgplace import (
+    LayeredGraph,
     NodeTable,
     load_model,
     make_gvg_pipeline,
@@ -123,6 +124,16 @@ def test_room_shape_errors_say_what_to_do(buildings):
     bare = room_pipeline(door_width=None, fusion="confidence_tree", room_shape=1.0)
     with pytest.raises(ValueError, match=r"room_shape=1.0 needs the rooms"):
         bare.fit(X, X.labels)
+    # A LayeredGraph made by hand with rooms but without their shapes, or
+    # with too few of them.
+    layered = fitted[0].transform(X)
+    fuser = pipeline(1.0)[-1].fit(layered, X.labels)
+    for shapes in (None, layered.room_shapes[:1]):
+        partial = LayeredGraph(
+            layered.layers, layered.map_ids, rooms=layered.rooms, room_shapes=shapes
+        )
+        with pytest.raises(ValueError, match="needs the shape of every room"):
+            fuser.predict(partial)
 
 
 def test_the_shape_classifier_survives_saving(buildings, tmp_path):
