@@ -126,10 +126,13 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         The fitted clone of each layer, bottom first.
     classes_ : ndarray
         Labels seen in the labelled rows (``y != -1``) of layer 1.
-    room_shape_classifier_ : Pipeline
+    room_shape_classifier_ : Pipeline or None
         The classifier of the rooms' shapes (``room_shape > 0`` only): its
-        classes are indices into ``classes_``.
-    room_shape_prior_ : ndarray of shape (n_classes,)
+        classes are indices into ``classes_``. None, with a warning at fit,
+        when the labelled rows lie in rooms of fewer than two classes (for
+        instance in maps without a grid): the vote then goes on without
+        the shapes.
+    room_shape_prior_ : ndarray of shape (n_classes,) or None
         Share of each class among its training rooms (``room_shape > 0``
         only).
     n_layers_ : int
@@ -323,11 +326,19 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         # class).
         room_label = counts.argmax(axis=1)
         if np.unique(room_label).size < 2:
-            raise ValueError(
+            # Maps without grids, or one class of room: the vote goes on
+            # without the shapes rather than failing the whole fit.
+            warnings.warn(
                 f"room_shape={self.room_shape}: the labelled rows lie in rooms of "
-                f"{np.unique(room_label).size} class(es); the shape classifier "
-                "needs two or more. Set room_shape=0."
+                f"{np.unique(room_label).size} class(es), and a classifier of the "
+                "rooms' shapes needs two or more; the room vote will not use the "
+                "shapes.",
+                UserWarning,
+                stacklevel=3,
             )
+            self.room_shape_classifier_ = None
+            self.room_shape_prior_ = None
+            return
         self.room_shape_classifier_ = make_pipeline(
             StandardScaler(), LogisticRegression(max_iter=1000)
         ).fit(layered.room_shapes[ids], room_label)
@@ -344,6 +355,9 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 "room_shape=0, so it has no classifier of the rooms' shapes: refit "
                 "it with room_shape > 0."
             )
+        evidence = np.zeros((rooms.size, self.classes_.size))
+        if self.room_shape_classifier_ is None:
+            return evidence
         shapes = layered.room_shapes
         known = rooms >= 0
         if shapes is None or (known.any() and rooms.max() >= shapes.shape[0]):
@@ -358,7 +372,6 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 + ". Give the fuser the output of "
                 "MultiLayerGVGTransformer(room_door_width=...), or set room_shape=0."
             )
-        evidence = np.zeros((rooms.size, self.classes_.size))
         if not known.any():
             return evidence
         clf = self.room_shape_classifier_

@@ -111,7 +111,7 @@ def test_the_fuser_learns_the_rooms_shapes_and_adds_them_to_the_vote(buildings):
     np.testing.assert_allclose(on.predict_proba(X), room_vote(unvoted, rooms))
 
 
-def test_room_shape_errors_say_what_to_do(buildings):
+def test_room_shape_errors_say_what_to_do(buildings, tmp_path):
     X = NodeTable.from_graphs(buildings)
     fitted = pipeline(0.0).fit(X, X.labels)
     fitted.set_params(fuse__room_shape=1.0)
@@ -119,8 +119,18 @@ def test_room_shape_errors_say_what_to_do(buildings):
         fitted.predict(X)
     one_class = np.where(X.labels >= 0, 1, -1)
     one_class[0] = 2  # two classes of rows, but every room is class 1
-    with pytest.raises(ValueError, match="rooms of 1 class"):
-        pipeline(1.0, n_layers=1).fit(X, one_class)
+    with pytest.warns(UserWarning, match="rooms of 1 class"):
+        without = pipeline(1.0, n_layers=1).fit(X, one_class)
+    assert without[-1].room_shape_classifier_ is None
+    np.testing.assert_allclose(
+        without.predict_proba(X),
+        pipeline(0.0, n_layers=1).fit(X, one_class).predict_proba(X),
+    )
+    save_model(without, tmp_path / "without.safetensors")
+    np.testing.assert_allclose(
+        load_model(tmp_path / "without.safetensors").predict_proba(X),
+        without.predict_proba(X),
+    )
     bare = room_pipeline(door_width=None, fusion="confidence_tree", room_shape=1.0)
     with pytest.raises(ValueError, match=r"room_shape=1.0 needs the rooms"):
         bare.fit(X, X.labels)
