@@ -15,7 +15,7 @@ It prints the protocol means, class-2 recall, the expected calibration
 error and each protocol's three worst maps for every ``beta``.
 
 Run: ``python benchmarks/room_shape_runs.py RUN.json[:EST] [--betas 0 0.5 1 2]
-[--with-prior] [--no-doorways]``
+[--with-prior] [--no-doorways] [--log-linear]``
 """
 
 import argparse
@@ -78,6 +78,12 @@ def main(argv=None):
     parser.add_argument(
         "--no-doorways", action="store_true", help="leave the doorway rule out"
     )
+    parser.add_argument(
+        "--log-linear",
+        action="store_true",
+        help="mix each node with its room geometrically (normalised "
+        "p^0.5 room^0.5) instead of linearly (a measurement, not the package's)",
+    )
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
     args = parser.parse_args(argv)
     maps = load_real_maps(args.data_dir)
@@ -121,7 +127,12 @@ def main(argv=None):
         looks = np.minimum(2.0, counts)[:, None]
         logits = looks * sums / counts[:, None] + beta * np.log(q[ids])
         pooled = np.exp(log_softmax(logits, axis=1))
-        out[known] = 0.5 * proba[known] + 0.5 * pooled[inverse]
+        if args.log_linear:
+            # The measurement of a geometric mix: p^(1-w) room^w, normalised.
+            mixed = np.sqrt(np.clip(proba[known], 1e-6, 1) * pooled[inverse])
+            out[known] = mixed / mixed.sum(axis=1, keepdims=True)
+        else:
+            out[known] = 0.5 * proba[known] + 0.5 * pooled[inverse]
         if 4 in classes and not args.no_doorways:
             out = doorway_rule(
                 out, node_room, doors, doorway=int(np.flatnonzero(classes == 4)[0])
