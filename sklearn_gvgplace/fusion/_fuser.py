@@ -33,6 +33,7 @@ from ..utils import UNLABELED, labeled_mask, unlabeled_mask
 from ..utils._routing import call_with_graph, requests_graph
 from ._confidence_tree import fuse_confidence_trees
 from ._doorway_rule import doorway_rule
+from ._room_shape import fit_room_shape_classifier, room_shape_log_likelihood
 from ._room_vote import room_vote
 
 __all__ = ["ConfidenceTreeFuser"]
@@ -307,10 +308,6 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
 
     def _fit_room_shapes(self, layered, y, labelled):
         """The classifier of the rooms' shapes, on the rooms of labelled rows."""
-        from sklearn.linear_model import LogisticRegression
-        from sklearn.pipeline import make_pipeline
-        from sklearn.preprocessing import StandardScaler
-
         rooms = layered.rooms
         if rooms is None or layered.room_shapes is None:
             raise ValueError(
@@ -318,33 +315,26 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 "fuser the output of MultiLayerGVGTransformer(room_door_width=...) "
                 "(for example 0.9), or set room_shape=0."
             )
-        rows = labelled & (rooms >= 0)
-        ids, inverse = np.unique(rooms[rows], return_inverse=True)
-        counts = np.zeros((ids.size, self.classes_.size))
-        np.add.at(counts, (inverse, np.searchsorted(self.classes_, y[rows])), 1)
-        # Each room takes the majority of its labelled rows (ties: the first
-        # class).
-        room_label = counts.argmax(axis=1)
-        if np.unique(room_label).size < 2:
+        (
+            self.room_shape_classifier_,
+            self.room_shape_prior_,
+            n_room_classes,
+        ) = fit_room_shape_classifier(
+            layered.room_shapes,
+            rooms[labelled],
+            np.searchsorted(self.classes_, y[labelled]),
+            self.classes_.size,
+        )
+        if self.room_shape_classifier_ is None:
             # Maps without grids, or one class of room: the vote goes on
             # without the shapes rather than failing the whole fit.
             warnings.warn(
                 f"room_shape={self.room_shape}: the labelled rows lie in rooms of "
-                f"{np.unique(room_label).size} class(es), and a classifier of the "
-                "rooms' shapes needs two or more; the room vote will not use the "
-                "shapes.",
+                f"{n_room_classes} class(es), and a classifier of the rooms' shapes "
+                "needs two or more; the room vote will not use the shapes.",
                 UserWarning,
                 stacklevel=3,
             )
-            self.room_shape_classifier_ = None
-            self.room_shape_prior_ = None
-            return
-        self.room_shape_classifier_ = make_pipeline(
-            StandardScaler(), LogisticRegression(max_iter=1000)
-        ).fit(layered.room_shapes[ids], room_label)
-        self.room_shape_prior_ = np.bincount(
-            room_label, minlength=self.classes_.size
-        ) / float(ids.size)
 
     def _room_shape_evidence(self, layered, rooms):
         """``room_shape * log(q / pi)`` of every row's room (0 in no room, and
@@ -355,12 +345,10 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 "room_shape=0, so it has no classifier of the rooms' shapes: refit "
                 "it with room_shape > 0."
             )
-        evidence = np.zeros((rooms.size, self.classes_.size))
         if self.room_shape_classifier_ is None:
-            return evidence
+            return np.zeros((rooms.size, self.classes_.size))
         shapes = layered.room_shapes
-        known = rooms >= 0
-        if shapes is None or (known.any() and rooms.max() >= shapes.shape[0]):
+        if shapes is None or (rooms.size and rooms.max() >= shapes.shape[0]):
             raise ValueError(
                 f"room_shape={self.room_shape} needs the shape of every room of the "
                 "input (LayeredGraph.room_shapes, one row per room number); got "
@@ -372,15 +360,13 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 + ". Give the fuser the output of "
                 "MultiLayerGVGTransformer(room_door_width=...), or set room_shape=0."
             )
-        if not known.any():
-            return evidence
-        clf = self.room_shape_classifier_
-        seen = clf.classes_
-        q = np.clip(clf.predict_proba(shapes), 1e-6, 1.0)
-        ratio = np.zeros((shapes.shape[0], self.classes_.size))
-        ratio[:, seen] = np.log(q) - np.log(self.room_shape_prior_[seen])
-        evidence[known] = self.room_shape * ratio[rooms[known]]
-        return evidence
+        return self.room_shape * room_shape_log_likelihood(
+            self.room_shape_classifier_,
+            self.room_shape_prior_,
+            shapes,
+            rooms,
+            self.classes_.size,
+        )
 
     @staticmethod
     def _layer_param(value, layer, n_rows):

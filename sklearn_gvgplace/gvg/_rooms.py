@@ -19,6 +19,9 @@ __all__ = [
 # Clearance levels, in metres, at which the free space is cut into pieces.
 _LEVEL_STEP = 0.1
 
+# Highest clearance level of segment_rooms, in metres.
+_MAX_CLEARANCE = 3.0
+
 
 def _check_length(value, name, *, allow_zero=False, caller="segment_rooms"):
     if (
@@ -35,7 +38,9 @@ def _check_length(value, name, *, allow_zero=False, caller="segment_rooms"):
     return float(value)
 
 
-def segment_rooms(grid, *, door_width=0.9, max_room_area=20.0, max_clearance=3.0):
+def segment_rooms(
+    grid, *, door_width=0.9, max_room_area=20.0, max_clearance=_MAX_CLEARANCE
+):
     """Split the free space of a map into rooms at its doors and narrow passages.
 
     A morphological room segmentation. The free space is eroded step by
@@ -96,6 +101,24 @@ def segment_rooms(grid, *, door_width=0.9, max_room_area=20.0, max_clearance=3.0
     >>> np.unique(rooms).tolist(), int(rooms[45, 40]), int(rooms[45, 120])
     ([0, 1, 2], 1, 2)
     """
+    return _segment_rooms(
+        grid,
+        door_width=door_width,
+        max_room_area=max_room_area,
+        max_clearance=max_clearance,
+    )[0]
+
+
+def _clearance(grid):
+    """The free cells of ``grid`` with one ring of obstacle around them (the
+    world outside blocks), and the clearance of those cells in metres."""
+    free = np.pad(~grid.obstacle_mask(unknown="occupied"), 1, constant_values=False)
+    return free, _clearance_map(free, grid.resolution)
+
+
+def _segment_rooms(grid, *, door_width, max_room_area, max_clearance=_MAX_CLEARANCE):
+    """:func:`segment_rooms` and the grid's clearance it was computed from
+    (so that :func:`room_shapes` of the same map need not compute it again)."""
     from skimage.segmentation import watershed
 
     if not isinstance(grid, OccupancyGrid):
@@ -106,10 +129,9 @@ def segment_rooms(grid, *, door_width=0.9, max_room_area=20.0, max_clearance=3.0
     max_room_area = _check_length(max_room_area, "max_room_area")
     max_clearance = _check_length(max_clearance, "max_clearance")
     res = grid.resolution
-    # One ring of obstacle around the grid: the world outside blocks.
-    free = np.pad(~grid.obstacle_mask(unknown="occupied"), 1, constant_values=False)
-    # Whole-grid temporaries of a few bytes a cell, as in extract_gvg.
-    clearance = _clearance_map(free, res)
+    # One ring of obstacle around the grid: the world outside blocks. Whole-
+    # grid temporaries of a few bytes a cell, as in extract_gvg.
+    free, clearance = _clearance(grid)
     seeds = np.zeros(free.shape, dtype=np.int32)
     covered = np.zeros(free.shape, dtype=bool)
     n_seeds = 0
@@ -139,7 +161,10 @@ def segment_rooms(grid, *, door_width=0.9, max_room_area=20.0, max_clearance=3.0
     rest = pieces > 0
     seeds[rest] = pieces[rest] + n_seeds
     rooms = watershed(-clearance, seeds, mask=free)
-    return rooms[1:-1, 1:-1].astype(np.int32, copy=False)
+    return (
+        rooms[1:-1, 1:-1].astype(np.int32, copy=False),
+        clearance[1:-1, 1:-1],
+    )
 
 
 def node_rooms(graph, rooms=None, **params):
@@ -393,8 +418,6 @@ def room_shapes(grid, rooms):
     >>> bool(shapes[1, 3] > shapes[0, 3] + 1)    # the corridor is elongated
     True
     """
-    from skimage.measure import regionprops
-
     if not isinstance(grid, OccupancyGrid):
         raise ValueError(
             f"room_shapes expects an OccupancyGrid, got {type(grid).__name__}."
@@ -405,9 +428,13 @@ def room_shapes(grid, rooms):
             f"room_shapes: rooms must be integers of the grid's shape "
             f"{grid.shape}, got {rooms.dtype} of shape {rooms.shape}."
         )
-    res = grid.resolution
-    free = np.pad(~grid.obstacle_mask(unknown="occupied"), 1, constant_values=False)
-    clearance = _clearance_map(free, res)[1:-1, 1:-1]
+    return _room_shapes(rooms, _clearance(grid)[1][1:-1, 1:-1], grid.resolution)
+
+
+def _room_shapes(rooms, clearance, res):
+    """:func:`room_shapes` given the grid's clearance (checked input)."""
+    from skimage.measure import regionprops
+
     shapes = np.zeros((int(rooms.max(initial=0)), len(ROOM_SHAPE_FEATURES)))
     for room in regionprops(np.maximum(rooms, 0), intensity_image=clearance):
         # Axes of one-cell-wide rooms are 0: count them one cell long.

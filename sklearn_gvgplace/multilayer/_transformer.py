@@ -9,13 +9,8 @@ from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted
 
 from .._graph import NodeTable
-from ..gvg import (
-    ROOM_SHAPE_FEATURES,
-    node_doorways,
-    node_rooms,
-    room_shapes,
-    segment_rooms,
-)
+from ..gvg import ROOM_SHAPE_FEATURES, node_doorways, node_rooms
+from ..gvg._rooms import _room_shapes, _segment_rooms
 from ..utils import symmetric_csr
 from ..utils._parallel import parallel_starmap
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MISS
@@ -165,8 +160,9 @@ class LayeredGraph:
         number when they are in the same room of the same map); -1 for a row
         in no room. None when the rooms were not asked for
         (``MultiLayerGVGTransformer(room_door_width=None)``). A callable
-        that returns them is called when ``rooms`` is first read: only
-        prediction needs them, so a fit does not segment its maps.
+        that returns them is called when ``rooms`` is first read, so that a
+        fit that does not need them (no ``room_shape``) does not segment its
+        maps.
     door_rooms : ndarray of shape (n_rows, n_door_rooms) or callable, default=None
         The rooms (numbered as ``rooms``) that meet in the narrow passage a
         layer-0 row stands in, padded with -1; a row of -1 for a row in no
@@ -199,34 +195,33 @@ class LayeredGraph:
         self._door_rooms = door_rooms
         self._room_shapes = room_shapes
 
+    def _read(self, name, dtype):
+        """The array stored as ``_<name>``, made (once) if a callable stands in
+        for it; None stays None."""
+        value = getattr(self, f"_{name}")
+        if callable(value):
+            value = value()
+        if value is not None:
+            value = np.asarray(value, dtype=dtype)
+        setattr(self, f"_{name}", value)
+        return value
+
     @property
     def rooms(self):
         """Room of each layer-0 row (-1: none), or None; see Parameters."""
-        if callable(self._rooms):
-            self._rooms = self._rooms()
-        if self._rooms is not None:
-            self._rooms = np.asarray(self._rooms, dtype=np.int64)
-        return self._rooms
+        return self._read("rooms", np.int64)
 
     @property
     def door_rooms(self):
         """Rooms meeting at each layer-0 row (-1: padding), or None; see
         Parameters."""
-        if callable(self._door_rooms):
-            self._door_rooms = self._door_rooms()
-        if self._door_rooms is not None:
-            self._door_rooms = np.asarray(self._door_rooms, dtype=np.int64)
-        return self._door_rooms
+        return self._read("door_rooms", np.int64)
 
     @property
     def room_shapes(self):
         """Shape features of every room (row r: room r), or None; see
         Parameters."""
-        if callable(self._room_shapes):
-            self._room_shapes = self._room_shapes()
-        if self._room_shapes is not None:
-            self._room_shapes = np.asarray(self._room_shapes, dtype=np.float64)
-        return self._room_shapes
+        return self._read("room_shapes", np.float64)
 
     @property
     def n_layers(self):
@@ -717,7 +712,8 @@ class MultiLayerGVGTransformer(
     def _map_regions(self, graph):
         """The rooms of a map's nodes, the rooms meeting at them and the
         shapes of the map's rooms."""
-        rooms = segment_rooms(
+        # The segmentation's clearance map serves the shapes too.
+        rooms, clearance = _segment_rooms(
             graph.grid,
             door_width=self.room_door_width,
             max_room_area=self.room_max_area,
@@ -729,11 +725,12 @@ class MultiLayerGVGTransformer(
             max_clearance=self.doorway_max_clearance,
             max_rooms=_DOOR_ROOMS,
         )
-        return node_rooms(graph, rooms), doors, room_shapes(graph.grid, rooms)
+        shapes = _room_shapes(rooms, clearance, graph.grid.resolution)
+        return node_rooms(graph, rooms), doors, shapes
 
     def _regions(self, X, n_jobs):
         """Each row's room and the rooms meeting at it, numbered across the
-        maps (-1: none)."""
+        maps (-1: none), and the shapes of the rooms in that numbering."""
         with_grid = [g for g in X.graphs if g.grid is not None]
         per_map = iter(
             parallel_starmap(
