@@ -30,11 +30,8 @@ from _run_files import (
     rescore_run,
     summary_line,
 )
-from scipy.special import log_softmax
-from sklearn.linear_model import LogisticRegression
-from sklearn.pipeline import make_pipeline
-from sklearn.preprocessing import StandardScaler
 
+from sklearn_gvgplace import MultiLayerGVGTransformer, NodeTable
 from sklearn_gvgplace.experiments import (
     LABEL_SPACES,
     calibration_summary,
@@ -42,27 +39,21 @@ from sklearn_gvgplace.experiments import (
     make_synthetic_training_set,
     to_label_space,
 )
-from sklearn_gvgplace.fusion import doorway_rule
-from sklearn_gvgplace.gvg import node_doorways, node_rooms, room_shapes, segment_rooms
+from sklearn_gvgplace.fusion import doorway_rule, room_vote
+from sklearn_gvgplace.fusion._room_shape import (
+    fit_room_shape_classifier,
+    room_shape_log_likelihood,
+)
+from sklearn_gvgplace.utils import labeled_mask
 
 
-def map_rooms(g):
-    rooms = segment_rooms(g.grid)
-    return rooms, node_rooms(g, rooms) - 1, node_doorways(g, rooms) - 1
-
-
-def training_rooms(graphs):
-    """Features and majority labels of the rooms with nodes."""
-    X, y = [], []
-    for g in graphs:
-        rooms, node_room, _ = map_rooms(g)
-        feats = room_shapes(g.grid, rooms)
-        labels = np.asarray(g.labels)
-        for r in np.unique(node_room[node_room >= 0]):
-            values, counts = np.unique(labels[node_room == r], return_counts=True)
-            X.append(feats[r])
-            y.append(values[counts.argmax()])
-    return np.asarray(X), np.asarray(y)
+def regions(graphs):
+    """Rooms, doorway candidates and room shapes of maps, as the default
+    pipeline's transformer computes them (one layer: nothing else is read)."""
+    layered = MultiLayerGVGTransformer(n_layers=1, room_door_width=0.9).fit_transform(
+        NodeTable.from_graphs(graphs)
+    )
+    return layered.rooms, layered.door_rooms, layered.room_shapes
 
 
 def main(argv=None):
@@ -89,53 +80,49 @@ def main(argv=None):
     maps = load_real_maps(args.data_dir)
     path, run, estimator = load_run(args.run)
     synthetic = make_synthetic_training_set()
+    # The shape classifier of each label space, fitted as the fuser fits it
+    # on the recipe's labelled maps (the synthetic buildings).
     models = {}
-    for space in LABEL_SPACES:
-        X, y = training_rooms([to_label_space(g, space) for g in synthetic])
-        models[space] = make_pipeline(
-            StandardScaler(), LogisticRegression(max_iter=1000)
-        ).fit(X, y)
-        models[space].class_prior_ = np.unique(y, return_counts=True)[1] / y.size
-        print(space, "training rooms", dict(zip(*np.unique(y, return_counts=True))))
-    per_map = {}
-    for name, g in maps.items():
-        rooms, node_room, doors = map_rooms(g)
-        per_map[name] = (room_shapes(g.grid, rooms), node_room, doors)
+    for space, names in LABEL_SPACES.items():
+        graphs = [to_label_space(g, space) for g in synthetic]
+        rooms, _, shapes = regions(graphs)
+        labels = np.concatenate([np.asarray(g.labels) for g in graphs])
+        labelled = labeled_mask(labels)
+        classes = np.array(sorted(names))
+        classifier, prior, _ = fit_room_shape_classifier(
+            shapes,
+            rooms[labelled],
+            np.searchsorted(classes, labels[labelled]),
+            classes.size,
+        )
+        if args.with_prior:
+            prior = np.ones(classes.size)
+        models[space] = (classes, classifier, prior)
+    per_map = {name: regions([g]) for name, g in maps.items()}
 
     reliability = {"predictions": {}, "confidences": {}}
 
     def relabel(protocol, row, stored, beta):
-        feats, node_room, doors = per_map[row["map"]]
+        rooms, door_rooms, shapes = per_map[row["map"]]
         classes = np.asarray(stored["classes"])
         proba = np.asarray(stored["proba"], dtype=np.float64)
-        space = "mozos" if 4 in classes else "paper"
-        model = models[space]
-        q = np.full((feats.shape[0], classes.size), 1e-6)
-        qm = model.predict_proba(feats) if feats.shape[0] else q
-        prior = np.ones(len(model.classes_)) if args.with_prior else model.class_prior_
-        for j, c in enumerate(model.classes_):
-            if c in classes:
-                q[:, int(np.flatnonzero(classes == c)[0])] = qm[:, j] / prior[j]
-        known = node_room >= 0
-        out = proba.copy()
-        ids, inverse, counts = np.unique(
-            node_room[known], return_inverse=True, return_counts=True
+        trained, classifier, prior = models["mozos" if 4 in classes else "paper"]
+        assert np.array_equal(trained, classes), (trained, classes)
+        extra = beta * room_shape_log_likelihood(
+            classifier, prior, shapes, rooms, classes.size
         )
-        logp = np.log(np.clip(proba[known], 1e-6, 1))
-        sums = np.zeros((ids.size, classes.size))
-        np.add.at(sums, inverse, logp)
-        looks = np.minimum(2.0, counts)[:, None]
-        logits = looks * sums / counts[:, None] + beta * np.log(q[ids])
-        pooled = np.exp(log_softmax(logits, axis=1))
         if args.log_linear:
             # The measurement of a geometric mix: p^(1-w) room^w, normalised.
-            mixed = np.sqrt(np.clip(proba[known], 1e-6, 1) * pooled[inverse])
-            out[known] = mixed / mixed.sum(axis=1, keepdims=True)
+            pooled = room_vote(proba, rooms, weight=1.0, room_log_likelihood=extra)
+            mixed = np.sqrt(np.clip(proba, 1e-6, 1) * pooled)
+            out = np.where(
+                rooms[:, None] >= 0, mixed / mixed.sum(axis=1, keepdims=True), proba
+            )
         else:
-            out[known] = 0.5 * proba[known] + 0.5 * pooled[inverse]
+            out = room_vote(proba, rooms, weight=0.5, room_log_likelihood=extra)
         if 4 in classes and not args.no_doorways:
             out = doorway_rule(
-                out, node_room, doors, doorway=int(np.flatnonzero(classes == 4)[0])
+                out, rooms, door_rooms, doorway=int(np.flatnonzero(classes == 4)[0])
             )
         labels = classes[out.argmax(axis=1)]
         key = probability_key(protocol, row, f"beta {beta}")
