@@ -11,8 +11,16 @@ Mini-batch Adam on graph neighbourhoods keeps the network's memory per batch
 bounded (``--recipe adam``, the default here); ``--recipe default`` is the
 full-batch L-BFGS of make_gvg_pipeline().
 
+``--estimator paper`` (the default here, the figures of 0.2.0) trains the
+paper's network; ``--estimator default`` the shipped recipe
+(make_gvg_pipeline(): two networks per layer, the room vote with the rooms'
+shapes, the doorway rule), the Adam settings applied to both networks.
+``--inductive`` keeps the test maps out of training, as the headline
+figures of docs/results.md do.
+
     python benchmarks/bench_training_scale.py [--sizes 10 30 100 300]
-        [--recipe adam|default] [--cache-dir DIR] [--json out.json]
+        [--recipe adam|default] [--estimator paper|default] [--inductive]
+        [--cache-dir DIR] [--json out.json]
 """
 
 import argparse
@@ -35,7 +43,21 @@ RECIPES = {
 }
 
 
-def run_one(n_buildings, recipe, data_dir, cache_dir, seed):
+def _recipe_params(recipe, estimator):
+    """The recipe's settings under the estimator's parameter names (the
+    default pipeline has two networks per layer, ``ranges`` and ``hand``)."""
+    params = RECIPES[recipe]
+    if estimator == "paper":
+        return dict(params)
+    prefix = "fuse__estimator__"
+    return {
+        f"{prefix}{network}__{key[len(prefix) :]}": value
+        for key, value in params.items()
+        for network in ("ranges", "hand")
+    }
+
+
+def run_one(n_buildings, recipe, data_dir, cache_dir, seed, estimator, inductive):
     """One size, in this process; returns a dict of figures."""
     import torch
 
@@ -57,23 +79,24 @@ def run_one(n_buildings, recipe, data_dir, cache_dir, seed):
         n_buildings, random_state=seed, n_jobs=2, **kwargs
     )
     make_time = time.perf_counter() - start
-    params = {"gvg__n_jobs": 2, **RECIPES[recipe]}
-    # The paper's network (one per layer): the configuration of the
-    # figures in docs/results.md, with Adam on neighbourhood batches.
-    estimators = protocol_estimators(["paper"], random_state=seed, params=params)
+    params = {"gvg__n_jobs": 2, **_recipe_params(recipe, estimator)}
+    estimators = protocol_estimators([estimator], random_state=seed, params=params)
     start = time.perf_counter()
     results = run_protocols(
         estimators,
         make_protocols(maps, protocols=["synthetic-real"]),
         maps,
         synthetic=synthetic,
+        transductive=not inductive,
     )
     fit_time = time.perf_counter() - start
-    summary = summarize_protocols(results)["synthetic-real"]["paper"]
+    summary = summarize_protocols(results)["synthetic-real"][estimator]
     return {
         "n_buildings": n_buildings,
         "n_nodes": int(sum(g.n_nodes for g in synthetic)),
         "recipe": recipe,
+        "estimator": estimator,
+        "inductive": inductive,
         "mean": summary["mean"],
         "worst": summary["worst"],
         "worst_map": summary["worst_map"],
@@ -90,6 +113,10 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="*", default=[10, 30, 100, 300])
     parser.add_argument("--recipe", choices=sorted(RECIPES), default="adam")
+    parser.add_argument("--estimator", choices=["paper", "default"], default="paper")
+    parser.add_argument(
+        "--inductive", action="store_true", help="keep the test maps out of training"
+    )
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
     parser.add_argument("--cache-dir", type=Path, default=None)
     parser.add_argument("--seed", type=int, default=0)
@@ -98,7 +125,13 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.one is not None:  # a child process: one size, JSON on stdout
         figures = run_one(
-            args.one, args.recipe, args.data_dir, args.cache_dir, args.seed
+            args.one,
+            args.recipe,
+            args.data_dir,
+            args.cache_dir,
+            args.seed,
+            args.estimator,
+            args.inductive,
         )
         print(json.dumps(figures))
         return
@@ -113,6 +146,7 @@ def main(argv=None):
     for n in args.sizes:
         command = [sys.executable, __file__, "--one", str(n), "--recipe", args.recipe]
         command += ["--data-dir", str(args.data_dir), "--seed", str(args.seed)]
+        command += ["--estimator", args.estimator] + ["--inductive"] * args.inductive
         if args.cache_dir is not None:
             command += ["--cache-dir", str(args.cache_dir)]
         out = subprocess.run(command, capture_output=True, text=True)
