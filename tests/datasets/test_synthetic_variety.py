@@ -64,9 +64,9 @@ def _valid(g):
     assert np.all(np.isinf(g.scans) | (g.scans >= 0))
 
 
-def _plan(style, seed, scale, room_sizes="uniform"):
+def _plan(style, seed, scale, room_sizes="uniform", corridor_width=1.0):
     rng = np.random.default_rng(seed)
-    plan = make_plan(style, rng, scale, 0.05, room_sizes)
+    plan = make_plan(style, rng, scale, 0.05, room_sizes, corridor_width)
     ensure_classes(plan, rng)
     set_walls(plan, rng)
     place_doors(plan, rng)
@@ -223,6 +223,73 @@ def test_furniture_range_bounds_the_drawn_density_and_nothing_else(seed, low, wi
     if low > 0:
         assert (furniture == 0.0) == (default_furniture == 0.0)
     assert params == default
+
+
+def _corridor_widths(plan):
+    """The narrow side, in metres, of every corridor space of a plan."""
+    return [
+        min(s.rect[2] - s.rect[0], s.rect[3] - s.rect[1]) * plan.resolution
+        for s in plan.spaces
+        if s.kind == "corridor"
+    ]
+
+
+@pytest.mark.parametrize("style", ALL_BUILDING_STYLES)
+def test_corridor_width_scales_the_corridors(style):
+    for seed in range(3):
+        narrow = _corridor_widths(_plan(style, seed, 1.0))
+        wide = _corridor_widths(_plan(style, seed, 1.0, corridor_width=2.0))
+        # Twice as wide, to a cell of rounding at each edge.
+        assert np.median(wide) == pytest.approx(2 * np.median(narrow), abs=0.1)
+        assert min(narrow) >= 1.5 and max(narrow) <= 3.0
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    style=st.sampled_from(ALL_BUILDING_STYLES),
+    seed=st.integers(0, 2**31 - 2),
+    scale=st.floats(0.2, 1.5),
+    corridor_width=st.floats(0.5, 3.0),
+)
+def test_plans_with_any_corridor_width_tile_the_footprint(
+    style, seed, scale, corridor_width
+):
+    plan = _plan(style, seed, scale, corridor_width=corridor_width)
+    fp = plan.footprint_mask()
+    cover = np.zeros(fp.shape, dtype=np.int64)
+    corridor = np.zeros(fp.shape, dtype=bool)
+    for s in plan.spaces:
+        i0, j0, i1, j1 = s.rect
+        assert 0 <= i0 < i1 <= plan.size[0] and 0 <= j0 < j1 <= plan.size[1]
+        assert fp[j0:j1, i0:i1].all()
+        if s.label == CORRIDOR:
+            corridor[j0:j1, i0:i1] = True  # corridors may cross each other
+        else:
+            cover[j0:j1, i0:i1] += 1
+    # Rooms and corridors tile the footprint, without gaps or overlaps.
+    assert cover.max() <= 1
+    assert not np.any(corridor & (cover > 0))
+    assert np.all(corridor | (cover == 1) | ~fp)
+    assert {ROOM, CORRIDOR} <= {s.label for s in plan.spaces}
+
+
+def test_wide_corridor_buildings_hold_every_class():
+    for style in ALL_BUILDING_STYLES:
+        g = make_office_building(style, scale=0.4, corridor_width=2.0, random_state=0)
+        assert set(g.labels.tolist()) >= CLASSES, style
+        _valid(g)
+
+
+def test_corridor_width_passes_through_make_buildings():
+    kwargs = dict(scale=0.3, variety="realistic", random_state=3)
+    narrow = make_buildings(2, **kwargs)
+    wide = make_buildings(2, corridor_width=2.0, **kwargs)
+    for a, b in zip(narrow, wide):
+        # The same styles and draws, wider corridors.
+        assert a.name == b.name
+        assert not np.array_equal(a.grid.data, b.grid.data)
+    for a, b in zip(narrow, make_buildings(2, corridor_width=1.0, **kwargs)):
+        _same(a, b)
 
 
 def test_furniture_range_feeds_the_realistic_draw():
@@ -459,6 +526,8 @@ def test_new_styles_label_their_spaces():
         ({"artefacts": {"speckle": 2.0}}, "speckle"),
         ({"artefacts": {"speckle": True}}, "speckle"),
         ({"room_sizes": "huge"}, "room_sizes"),
+        ({"corridor_width": 0.2}, "corridor_width"),
+        ({"corridor_width": 4.0}, "corridor_width"),
     ],
 )
 def test_make_office_building_rejects_bad_values(kwargs, match):

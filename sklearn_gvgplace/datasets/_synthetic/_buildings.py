@@ -175,6 +175,7 @@ def _generate(
     artefacts=None,
     room_sizes="uniform",
     doorway_depth=None,
+    corridor_width=1.0,
 ):
     """Floor plan, occupancy grid, label raster and room raster of a building.
 
@@ -188,7 +189,7 @@ def _generate(
     extra_rng = art_rng = None
     if furniture > 1.0 or any_artefact:
         extra_rng, art_rng = rng.spawn(2)
-    plan = make_plan(style, rng, scale, resolution, room_sizes)
+    plan = make_plan(style, rng, scale, resolution, room_sizes, corridor_width)
     ensure_classes(plan, rng)
     plan.exterior_wall = max(2, plan.snap(rng.uniform(0.2, 0.3)))
     set_walls(plan, rng)
@@ -272,6 +273,7 @@ def _clear_obstacles_under_nodes(grid, labels, raster, positions, params):
         "furniture": [Interval(numbers.Real, 0, 3, closed="both")],
         "artefacts": [Interval(numbers.Real, 0, 1, closed="both"), dict, None],
         "room_sizes": [StrOptions({"uniform", "real"})],
+        "corridor_width": [Interval(numbers.Real, 0.5, 3.0, closed="both")],
         "doorway_depth": [Interval(numbers.Real, 0, 5, closed="both"), None],
         "gvg_params": [dict, None],
         "random_state": ["random_state"],
@@ -293,6 +295,7 @@ def make_office_building(
     furniture=1.0,
     artefacts=None,
     room_sizes="uniform",
+    corridor_width=1.0,
     doorway_depth=None,
     gvg_params=None,
     random_state=None,
@@ -405,6 +408,12 @@ def make_office_building(
         21-27 within 20-30, meeting rooms 20-60 with a tail to 100, labs
         60-130 with a tail to 200; single offices that come out over 24 m^2
         are double offices), so the two classes still overlap.
+    corridor_width : float, default=1.0
+        Factor on the widths of the corridors, in [0.5, 3]. At 1 each style
+        draws its own, 1.5-3.0 m (the main corridors 1.6-3.0 m, branches and
+        cross corridors 1.5-2.4 m); real buildings range wider, from 1.5 m
+        in narrow office wings to halls of 4-6 m. The rest of the building
+        is drawn as at 1 (the footprint grows by the extra width).
     doorway_depth : float or None, default=None
         Which nodes have the category ``"doorway"`` (class 4 of the room /
         corridor / doorway label space): None, those in a door's wall gap
@@ -499,6 +508,7 @@ def make_office_building(
         artefacts=artefacts,
         room_sizes=room_sizes,
         doorway_depth=doorway_depth,
+        corridor_width=corridor_width,
     )
     params = dict(gvg_params or {})
     coarse = "min_speck_area" not in params and 2.5 * resolution**2 > 0.01

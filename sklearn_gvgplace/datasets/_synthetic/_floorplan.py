@@ -190,6 +190,7 @@ class FloorPlan:
     style: str = ""
     exterior_wall: int = 5  # cells
     room_sizes: str = "uniform"  # "uniform" (log-uniform) or "real"
+    corridor_width: float = 1.0  # factor on the styles' corridor widths
 
     def snap(self, v):
         """Metres to whole cells."""

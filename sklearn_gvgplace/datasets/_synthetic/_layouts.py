@@ -24,6 +24,13 @@ def _dims(scale):
     return scale, min(1.0, max(0.6, scale))
 
 
+def _corridor_width(plan, rng, low, high):
+    """A corridor's width in metres: the style's range times the plan's
+    ``corridor_width`` factor (drawn before the factor, so that a factor of
+    1 leaves every other draw of the building as it was)."""
+    return rng.uniform(low, high) * plan.corridor_width
+
+
 def _end_block(plan, rect, door_side, rng):
     """A single large room closing a wing at the end of its corridor."""
     fill_strip(plan, rect, door_side, MIX_END, rng, single=True)
@@ -46,7 +53,7 @@ def corridor_style(plan, rng, scale):
     """A straight corridor with rooms on both sides and dead-end branches."""
     s, d = _dims(scale)
     L = max(14.0, rng.uniform(30.0, 62.0) * s)
-    cw = rng.uniform(1.6, 2.8)
+    cw = _corridor_width(plan, rng, 1.6, 2.8)
     dN, dS = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
     H = dS + cw + dN
     eL, eR = _wing_ends(rng, L, s)
@@ -66,7 +73,7 @@ def corridor_style(plan, rng, scale):
             continue
         last = x
         side = "N" if rng.random() < 0.5 else "S"
-        bw = rng.uniform(1.5, 2.2)
+        bw = _corridor_width(plan, rng, 1.5, 2.2)
         depth = dN if side == "N" else dS
         short = rng.uniform(2.8, 4.5) if rng.random() < 0.5 and depth > 5.5 else 0.0
         if side == "N":
@@ -115,7 +122,11 @@ def loop_style(plan, rng, scale):
     s, d = _dims(scale)
     L = max(18.0, rng.uniform(30.0, 50.0) * s)
     H = max(16.0, rng.uniform(21.0, 28.0) * d * (0.5 + 0.5 * s))
-    cw = rng.uniform(1.6, 2.6)
+    cw = _corridor_width(plan, rng, 1.6, 2.6)
+    # The footprint grows by the corridors' extra width, so that the rooms
+    # around the ring and in its core keep the sizes they have at 1.
+    extra = cw - cw / plan.corridor_width
+    L, H = L + 2 * extra, H + 2 * extra
     dO = rng.uniform(4.5, 6.5) * d
     core_h = H - 2 * dO - 2 * cw
     if core_h < 5.0:
@@ -129,7 +140,7 @@ def loop_style(plan, rng, scale):
     y0, y1 = b0 + cw, b1 - cw
     pieces = [(c0, c1)]
     if c1 - c0 > 20.0 and rng.random() < 0.7:
-        xw = rng.uniform(1.6, 2.4)
+        xw = _corridor_width(plan, rng, 1.6, 2.4)
         xc = rng.uniform(c0 + 0.35 * (c1 - c0), c0 + 0.65 * (c1 - c0) - xw)
         plan.add("corridor", plan.rect(xc, b0, xc + xw, b1))
         pieces = [(c0, xc), (xc + xw, c1)]
@@ -152,7 +163,8 @@ def l_style(plan, rng, scale):
     """Two wings at a right angle; their corridors meet at the corner."""
     s, d = _dims(scale)
     # The same steps as t_style's wings, kept apart: each layout has its own ranges.
-    cwA, cwB = rng.uniform(1.6, 2.6), rng.uniform(1.6, 2.6)
+    cwA = _corridor_width(plan, rng, 1.6, 2.6)
+    cwB = _corridor_width(plan, rng, 1.6, 2.6)
     dAS, dAN = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
     dBW, dBE = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
     WA = dAS + cwA + dAN
@@ -188,7 +200,8 @@ def l_style(plan, rng, scale):
 def t_style(plan, rng, scale):
     """A main wing with a perpendicular wing from its middle (a T junction)."""
     s, d = _dims(scale)
-    cwA, cwB = rng.uniform(1.8, 2.8), rng.uniform(1.6, 2.4)
+    cwA = _corridor_width(plan, rng, 1.8, 2.8)
+    cwB = _corridor_width(plan, rng, 1.6, 2.4)
     dAS, dAN = rng.uniform(4.5, 7.5) * d, rng.uniform(4.5, 7.5) * d
     dBW, dBE = rng.uniform(4.5, 7.0) * d, rng.uniform(4.5, 7.0) * d
     WA = dAS + cwA + dAN
@@ -225,22 +238,22 @@ def open_lab_style(plan, rng, scale):
     s, d = _dims(scale)
     L = max(18.0, rng.uniform(30.0, 50.0) * s)
     dS = rng.uniform(4.5, 6.5) * d
-    cw = rng.uniform(2.0, 3.0)
+    cw = _corridor_width(plan, rng, 2.0, 3.0)
     dL = rng.uniform(8.0, 12.0) * d
-    cw2 = rng.uniform(1.6, 2.4)
+    cw2 = _corridor_width(plan, rng, 1.6, 2.4)
     dN = rng.uniform(4.5, 6.5) * d
     H = dS + cw + dL + cw2 + dN
     plan.footprint = [plan.rect(0, 0, L, H)]
     plan.size = (plan.snap(L), plan.snap(H))
     yl0, yl1 = dS + cw, dS + cw + dL
-    cx = rng.uniform(1.8, 2.4)
+    cx = _corridor_width(plan, rng, 1.8, 2.4)
     # Both corridors run from the west wall (dead ends) to the east cross corridor.
     plan.add("corridor", plan.rect(0, dS, L, dS + cw))
     plan.add("corridor", plan.rect(0, yl1, L, yl1 + cw2))
     plan.add("corridor", plan.rect(L - cx, dS, L, yl1 + cw2))
     pieces = [(0.0, L - cx)]
     if L > 30.0 and rng.random() < 0.7:
-        mw = rng.uniform(1.8, 2.4)
+        mw = _corridor_width(plan, rng, 1.8, 2.4)
         xm = rng.uniform(0.35 * L, 0.6 * L)
         plan.add("corridor", plan.rect(xm, dS, xm + mw, yl1 + cw2))
         pieces = [(0.0, xm), (xm + mw, L - cx)]
@@ -261,7 +274,7 @@ def ring_style(plan, rng, scale):
     s, d = _dims(scale)
     dO = rng.uniform(4.5, 6.5) * d
     dI = rng.uniform(4.0, 6.0) * d
-    cw = rng.uniform(1.6, 2.6)
+    cw = _corridor_width(plan, rng, 1.6, 2.6)
     b = dO + cw + dI  # depth of the building around the courtyard
     W = 2 * b + max(4.0, rng.uniform(8.0, 22.0) * s)
     H = 2 * b + max(4.0, rng.uniform(6.0, 16.0) * s)
@@ -299,7 +312,7 @@ def open_plan_style(plan, rng, scale):
     s, d = _dims(scale)
     L = max(20.0, rng.uniform(32.0, 60.0) * s)
     dS = rng.uniform(4.5, 6.0) * d
-    cw = rng.uniform(1.8, 2.6)
+    cw = _corridor_width(plan, rng, 1.8, 2.6)
     dOpen = rng.uniform(9.0, 16.0) * d
     dN = rng.uniform(4.0, 5.5) * d if rng.random() < 0.45 else 0.0
     H = dS + cw + dOpen + dN
@@ -336,7 +349,7 @@ def double_loaded_style(plan, rng, scale):
     """One long corridor (40-80 m) with rooms of whole modules on both sides."""
     s, d = _dims(scale)
     L = max(16.0, rng.uniform(40.0, 80.0) * s)
-    cw = rng.uniform(1.8, 2.5)
+    cw = _corridor_width(plan, rng, 1.8, 2.5)
     dS, dN = rng.uniform(4.8, 6.5) * d, rng.uniform(4.8, 6.5) * d
     H = dS + cw + dN
     # The module: a single office on the shallower side is 9-16 m^2.
@@ -360,7 +373,7 @@ STYLES = {
 }
 
 
-def make_plan(style, rng, scale, resolution, room_sizes="uniform"):
+def make_plan(style, rng, scale, resolution, room_sizes="uniform", corridor_width=1.0):
     """The floor plan of a building of ``style`` (spaces only, no walls yet)."""
     plan = FloorPlan(
         resolution=resolution,
@@ -368,6 +381,7 @@ def make_plan(style, rng, scale, resolution, room_sizes="uniform"):
         footprint=[],
         style=style,
         room_sizes=room_sizes,
+        corridor_width=corridor_width,
     )
     STYLES[style](plan, rng, scale)
     return plan
