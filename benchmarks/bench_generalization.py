@@ -61,6 +61,16 @@ def main(argv=None):
         "given k times, k sets of buildings (seeds --seed, --seed + 1, ...), "
         "one per range",
     )
+    parser.add_argument(
+        "--corridor-width-range",
+        type=float,
+        nargs=2,
+        default=None,
+        metavar=("LOW", "HIGH"),
+        help="make_buildings(corridor_width_range=): half of the synthetic "
+        "buildings get corridors this many times as wide as their style's "
+        "(default: 1 1, the recipe's)",
+    )
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
     parser.add_argument(
@@ -102,6 +112,11 @@ def main(argv=None):
             random_state=args.seed + j,
             doorway_depth=args.doorway_depth,
             **({} if furniture is None else {"furniture_range": tuple(furniture)}),
+            **(
+                {}
+                if args.corridor_width_range is None
+                else {"corridor_width_range": tuple(args.corridor_width_range)}
+            ),
         )
     print(
         f"loaded {len(maps)} real maps and {len(synthetic)} synthetic buildings "

@@ -292,6 +292,42 @@ def test_corridor_width_passes_through_make_buildings():
         _same(a, b)
 
 
+@settings(max_examples=30, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 2),
+    low=st.floats(0.5, 3.0),
+    width=st.floats(0.0, 3.0),
+)
+def test_corridor_width_range_bounds_the_drawn_factor_and_nothing_else(
+    seed, low, width
+):
+    high = min(low + width, 3.0)
+    default_style, default = _realistic_params(seed, 1.0)
+    style, params = _realistic_params(seed, 1.0, corridor_width_range=(low, high))
+    assert style == default_style
+    assert default.pop("corridor_width") == 1.0
+    factor = params.pop("corridor_width")
+    assert factor == 1.0 or low <= factor <= high
+    assert params == default
+
+
+def test_realistic_variety_widens_half_of_the_buildings():
+    drawn = [
+        _realistic_params(seed, 1.0, corridor_width_range=(1.0, 2.0))[1]
+        for seed in range(400)
+    ]
+    factors = np.array([p["corridor_width"] for p in drawn])
+    assert np.all((factors >= 1.0) & (factors <= 2.0))
+    assert 0.4 <= np.mean(factors == 1.0) <= 0.6
+    kwargs = dict(scale=0.3, variety="realistic", random_state=3)
+    plain = make_buildings(3, **kwargs)
+    wide = make_buildings(3, corridor_width_range=(2.0, 2.0), **kwargs)
+    changed = [
+        not np.array_equal(a.grid.data, b.grid.data) for a, b in zip(plain, wide)
+    ]
+    assert any(changed) and [a.name for a in plain] == [b.name for b in wide]
+
+
 def test_furniture_range_feeds_the_realistic_draw():
     kwargs = dict(scale=0.25, variety="realistic", random_state=2)
     empty = make_buildings(2, furniture_range=(0.0, 0.0), **kwargs)
@@ -543,6 +579,10 @@ def test_make_office_building_rejects_bad_values(kwargs, match):
         ({"n_buildings": 0}, "n_buildings"),
         ({"artefacts": {"dust": 0.5}}, "dust"),
         ({"furniture": 9.0}, "furniture"),
+        ({"corridor_width_range": (0.2, 1.0)}, "corridor_width_range"),
+        ({"corridor_width_range": (2.0, 1.0)}, "corridor_width_range"),
+        ({"corridor_width_range": (1.0, 4.0)}, "corridor_width_range"),
+        ({"corridor_width_range": "wide"}, "corridor_width_range"),
     ],
 )
 def test_make_buildings_rejects_bad_values(kwargs, match):

@@ -67,6 +67,8 @@ _SEED_MAX = np.iinfo(np.int32).max
 
 # The furniture densities ``variety="realistic"`` draws from by default.
 DEFAULT_FURNITURE_RANGE = (0.25, 3.0)
+# The corridor-width factors it draws from (by default only 1: the styles' own).
+DEFAULT_CORRIDOR_WIDTH_RANGE = (1.0, 1.0)
 
 #: Version of the buildings this generator makes. Bump it with every change
 #: that makes a different building from the same arguments (floor plans,
@@ -598,7 +600,12 @@ def _cached_building(cache_dir, style, params):
     return cache.store_missing(keys, cached, made)[0]
 
 
-def _realistic_params(seed, scale, furniture_range=DEFAULT_FURNITURE_RANGE):
+def _realistic_params(
+    seed,
+    scale,
+    furniture_range=DEFAULT_FURNITURE_RANGE,
+    corridor_width_range=DEFAULT_CORRIDOR_WIDTH_RANGE,
+):
     """The style and keyword arguments of a building of ``variety="realistic"``.
 
     Drawn from a generator of the building's own ``seed`` (independent of the
@@ -621,17 +628,30 @@ def _realistic_params(seed, scale, furniture_range=DEFAULT_FURNITURE_RANGE):
         "wall_noise": float(rng.uniform(0.0, 2.0)),
         "noise_std": float(rng.uniform(0.0, 0.03)),
     }
+    # Drawn last, so that the draws above are those of the buildings made
+    # before the corridor widths were drawn.
+    wide = rng.random() >= 0.5
+    width = float(rng.uniform(*corridor_width_range))
+    params["corridor_width"] = width if wide else 1.0
     return style, params
 
 
 def _plan_buildings(
-    n_buildings, seeds, variety, scale, kwargs, furniture_range=DEFAULT_FURNITURE_RANGE
+    n_buildings,
+    seeds,
+    variety,
+    scale,
+    kwargs,
+    furniture_range=DEFAULT_FURNITURE_RANGE,
+    corridor_width_range=DEFAULT_CORRIDOR_WIDTH_RANGE,
 ):
     """(name, style, keyword arguments) of every building of a set."""
     jobs = []
     for i, seed in enumerate(seeds):
         if variety == "realistic":
-            style, params = _realistic_params(seed, scale, furniture_range)
+            style, params = _realistic_params(
+                seed, scale, furniture_range, corridor_width_range
+            )
         else:
             styles = ALL_BUILDING_STYLES if variety == "styles" else BUILDING_STYLES
             style, params = styles[i % len(styles)], {"scale": scale}
@@ -642,16 +662,18 @@ def _plan_buildings(
     return jobs
 
 
-def _check_furniture_range(furniture_range):
-    """``(low, high)`` as floats, 0 <= low <= high < inf; else a clear error."""
+def _check_range(value, name, what, minimum, maximum=np.inf):
+    """``(low, high)`` as floats, minimum <= low <= high <= maximum (finite);
+    else a clear error."""
     try:
-        low, high = (float(v) for v in furniture_range)
+        low, high = (float(v) for v in value)
     except (TypeError, ValueError):
         low = high = np.nan
-    if not (np.isfinite(high) and 0 <= low <= high):
+    if not (np.isfinite(high) and minimum <= low <= high <= maximum):
+        bound = "" if maximum == np.inf else f" <= {maximum:g}"
         raise ValueError(
-            "make_buildings: furniture_range must be two finite densities "
-            f"(low, high) with 0 <= low <= high, got {furniture_range!r}."
+            f"make_buildings: {name} must be two finite {what} (low, high) "
+            f"with {minimum:g} <= low <= high{bound}, got {value!r}."
         )
     return low, high
 
@@ -667,6 +689,7 @@ def _make_one(style, params):
         "variety": [StrOptions(set(VARIETIES)), None],
         "scale": [Interval(numbers.Real, 0.2, 3.0, closed="both")],
         "furniture_range": ["array-like"],
+        "corridor_width_range": ["array-like"],
         "random_state": ["random_state"],
         "cache_dir": [str, os.PathLike, None],
     },
@@ -679,6 +702,7 @@ def make_buildings(
     variety=None,
     scale=1.0,
     furniture_range=DEFAULT_FURNITURE_RANGE,
+    corridor_width_range=DEFAULT_CORRIDOR_WIDTH_RANGE,
     random_state=0,
     cache_dir=None,
     **kwargs,
@@ -703,7 +727,9 @@ def make_buildings(
     * ``scale``: ``scale`` times a factor uniform in [0.6, 1.4] (clipped to
       [0.2, 3]);
     * ``room_sizes``: ``"real"`` (probability 0.6) or ``"uniform"``;
-    * ``wall_noise`` uniform in [0, 2] and ``noise_std`` in [0, 0.03] m.
+    * ``wall_noise`` uniform in [0, 2] and ``noise_std`` in [0, 0.03] m;
+    * ``corridor_width``: 1 (each style's own widths) one time in two, else
+      uniform in ``corridor_width_range`` (by default [1, 1]: always 1).
 
     Keyword arguments given in ``**kwargs`` override the drawn values.
     Every style is drawn so that it holds nodes of all three classes; should
@@ -728,6 +754,12 @@ def make_buildings(
         With ``variety="realistic"``, the interval the furnished buildings'
         ``furniture`` density is drawn from (uniformly; one building in ten
         stays empty). The other varieties ignore it.
+    corridor_width_range : (float, float), default=(1.0, 1.0)
+        With ``variety="realistic"``, the interval half of the buildings'
+        ``corridor_width`` factor is drawn from (uniformly, within [0.5, 3];
+        the other half keep 1). ``(1, 2)`` gives corridors and halls up to
+        6 m wide. The buildings' other draws do not depend on it. The other
+        varieties ignore it.
     random_state : int, RandomState instance or None, default=0
         Seeds the buildings; the default gives the same set every time.
     cache_dir : str or path-like, default=None
@@ -792,10 +824,21 @@ def make_buildings(
             )
     if "artefacts" in kwargs:
         check_artefacts(kwargs["artefacts"], caller="make_buildings")
-    furniture_range = _check_furniture_range(furniture_range)
+    furniture_range = _check_range(furniture_range, "furniture_range", "densities", 0.0)
+    corridor_width_range = _check_range(
+        corridor_width_range, "corridor_width_range", "factors", 0.5, 3.0
+    )
     rs = check_random_state(random_state)
     seeds = rs.randint(_SEED_MAX, size=int(n_buildings)).tolist()
-    jobs = _plan_buildings(n_buildings, seeds, variety, scale, kwargs, furniture_range)
+    jobs = _plan_buildings(
+        n_buildings,
+        seeds,
+        variety,
+        scale,
+        kwargs,
+        furniture_range,
+        corridor_width_range,
+    )
     if cache_dir is not None:
         cache = BuildingCache(cache_dir)
         keys = [_cache_key(style, params) for style, params in jobs]
