@@ -108,17 +108,18 @@ def test_new_styles_have_their_character():
     assert min(lengths) >= 40.0 and max(lengths) <= 80.0
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(
-    style=st.sampled_from(NEW_STYLES),
+    style=st.sampled_from(ALL_BUILDING_STYLES),
     seed=st.integers(0, 2**31 - 2),
     scale=st.floats(0.2, 1.5),
     room_sizes=st.sampled_from(["uniform", "real"]),
+    corridor_width=st.one_of(st.just(1.0), st.floats(0.5, 3.0)),
 )
-def test_new_plans_tile_the_footprint_and_connect_every_room(
-    style, seed, scale, room_sizes
+def test_plans_tile_the_footprint_and_connect_every_room(
+    style, seed, scale, room_sizes, corridor_width
 ):
-    plan = _plan(style, seed, scale, room_sizes)
+    plan = _plan(style, seed, scale, room_sizes, corridor_width)
     fp = plan.footprint_mask()
     cover = np.zeros(fp.shape, dtype=np.int64)
     corridor = np.zeros(fp.shape, dtype=bool)
@@ -242,35 +243,6 @@ def test_corridor_width_scales_the_corridors(style):
         # Twice as wide, to a cell of rounding at each edge.
         assert np.median(wide) == pytest.approx(2 * np.median(narrow), abs=0.1)
         assert min(narrow) >= 1.5 and max(narrow) <= 3.0
-
-
-@settings(max_examples=30, deadline=None)
-@given(
-    style=st.sampled_from(ALL_BUILDING_STYLES),
-    seed=st.integers(0, 2**31 - 2),
-    scale=st.floats(0.2, 1.5),
-    corridor_width=st.floats(0.5, 3.0),
-)
-def test_plans_with_any_corridor_width_tile_the_footprint(
-    style, seed, scale, corridor_width
-):
-    plan = _plan(style, seed, scale, corridor_width=corridor_width)
-    fp = plan.footprint_mask()
-    cover = np.zeros(fp.shape, dtype=np.int64)
-    corridor = np.zeros(fp.shape, dtype=bool)
-    for s in plan.spaces:
-        i0, j0, i1, j1 = s.rect
-        assert 0 <= i0 < i1 <= plan.size[0] and 0 <= j0 < j1 <= plan.size[1]
-        assert fp[j0:j1, i0:i1].all()
-        if s.label == CORRIDOR:
-            corridor[j0:j1, i0:i1] = True  # corridors may cross each other
-        else:
-            cover[j0:j1, i0:i1] += 1
-    # Rooms and corridors tile the footprint, without gaps or overlaps.
-    assert cover.max() <= 1
-    assert not np.any(corridor & (cover > 0))
-    assert np.all(corridor | (cover == 1) | ~fp)
-    assert {ROOM, CORRIDOR} <= {s.label for s in plan.spaces}
 
 
 def test_wide_corridor_buildings_hold_every_class():
