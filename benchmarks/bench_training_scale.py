@@ -8,8 +8,9 @@ the worst map beside the majority-class rate, the time to make the buildings
 and to fit, and the peak resident memory.
 
 Mini-batch Adam on graph neighbourhoods keeps the network's memory per batch
-bounded (``--recipe adam``, the default here); ``--recipe default`` is the
-full-batch L-BFGS of make_gvg_pipeline().
+bounded (``--recipe adam``, the default here; ``--recipe adam-lr0.001``
+with a tenth of its step); ``--recipe default`` is the full-batch L-BFGS of
+make_gvg_pipeline().
 
 ``--estimator paper`` (the default here, the figures of 0.2.0) trains the
 paper's network; ``--estimator default`` the shipped recipe
@@ -19,7 +20,7 @@ shapes, the doorway rule), the Adam settings applied to both networks.
 figures of docs/results.md do.
 
     python benchmarks/bench_training_scale.py [--sizes 10 30 100 300]
-        [--recipe adam|default] [--estimator paper|default] [--inductive]
+        [--recipe adam|adam-lr0.001|default] [--estimator paper|default] [--inductive]
         [--cache-dir DIR] [--json out.json]
 """
 
@@ -41,6 +42,10 @@ RECIPES = {
         "fuse__estimator__pretrain_epochs": 5,
     },
 }
+# The same with a tenth of Adam's default step (0.01): at 100 buildings the
+# recipe's layer-2 networks fit their training rows far better with it
+# (benchmarks/adam_layer_fit.py).
+RECIPES["adam-lr0.001"] = {**RECIPES["adam"], "fuse__estimator__learning_rate": 0.001}
 
 
 def _recipe_params(recipe, estimator):
