@@ -19,6 +19,7 @@ from sklearn_gvgplace.datasets import (
     make_office_building,
 )
 from sklearn_gvgplace.datasets._synthetic._buildings import (
+    _SEED_MAX,
     _generate,
     _realistic_params,
 )
@@ -292,12 +293,22 @@ def test_realistic_variety_widens_half_of_the_buildings():
     assert np.all((factors >= 1.0) & (factors <= 2.0))
     assert 0.4 <= np.mean(factors == 1.0) <= 0.6
     kwargs = dict(scale=0.3, variety="realistic", random_state=3)
-    plain = make_buildings(3, **kwargs)
-    wide = make_buildings(3, corridor_width_range=(2.0, 2.0), **kwargs)
+    plain = make_buildings(4, **kwargs)
+    wide = make_buildings(4, corridor_width_range=(2.0, 2.0), **kwargs)
+    # Exactly the buildings whose own draw widens them change.
+    seeds = np.random.RandomState(3).randint(_SEED_MAX, size=4)
+    widened = [
+        _realistic_params(seed, 0.3, corridor_width_range=(2.0, 2.0))[1][
+            "corridor_width"
+        ]
+        == 2.0
+        for seed in seeds
+    ]
     changed = [
         not np.array_equal(a.grid.data, b.grid.data) for a, b in zip(plain, wide)
     ]
-    assert any(changed) and [a.name for a in plain] == [b.name for b in wide]
+    assert changed == widened and any(widened) and not all(widened)
+    assert [a.name for a in plain] == [b.name for b in wide]
 
 
 def test_furniture_range_feeds_the_realistic_draw():
