@@ -15,7 +15,7 @@ It prints the protocol means, class-2 recall, the expected calibration
 error and each protocol's three worst maps for every ``beta``.
 
 Run: ``python benchmarks/room_shape_runs.py RUN.json[:EST] [--betas 0 0.5 1 2]
-[--with-prior] [--no-doorways] [--log-linear]``
+[--with-prior] [--no-doorways] [--log-linear] [--room-degree]``
 """
 
 import argparse
@@ -47,13 +47,30 @@ from sklearn_gvgplace.fusion._room_shape import (
 from sklearn_gvgplace.utils import labeled_mask
 
 
-def regions(graphs):
+def room_degree(graphs, rooms, n_rooms):
+    """log(1 + number of other rooms each room shares a GVG edge with)."""
+    pairs, offset = [np.zeros((0, 2), dtype=np.int64)], 0
+    for g in graphs:
+        a, b = (rooms[np.asarray(g.edges)[:, k] + offset] for k in (0, 1))
+        offset += g.n_nodes
+        across = (a >= 0) & (b >= 0) & (a != b)
+        pairs.append(np.stack([a[across], b[across]], axis=1))
+    pairs = np.unique(np.sort(np.concatenate(pairs), axis=1), axis=0)
+    return np.log1p(np.bincount(pairs.ravel(), minlength=n_rooms))
+
+
+def regions(graphs, with_degree=False):
     """Rooms, doorway candidates and room shapes of maps, as the default
-    pipeline's transformer computes them (one layer: nothing else is read)."""
+    pipeline's transformer computes them (one layer: nothing else is read);
+    ``with_degree`` adds :func:`room_degree` as a seventh shape feature."""
     layered = MultiLayerGVGTransformer(n_layers=1, room_door_width=0.9).fit_transform(
         NodeTable.from_graphs(graphs)
     )
-    return layered.rooms, layered.door_rooms, layered.room_shapes
+    rooms, shapes = layered.rooms, layered.room_shapes
+    if with_degree:
+        degree = room_degree(graphs, rooms, shapes.shape[0])
+        shapes = np.column_stack([shapes, degree])
+    return rooms, layered.door_rooms, shapes
 
 
 def main(argv=None):
@@ -75,6 +92,12 @@ def main(argv=None):
         help="mix each node with its room geometrically (normalised "
         "p^0.5 room^0.5) instead of linearly (a measurement, not the package's)",
     )
+    parser.add_argument(
+        "--room-degree",
+        action="store_true",
+        help="add each room's number of neighbouring rooms (over GVG edges) "
+        "to its shape features (a measurement, not the package's)",
+    )
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
     args = parser.parse_args(argv)
     maps = load_real_maps(args.data_dir)
@@ -85,7 +108,7 @@ def main(argv=None):
     models = {}
     for space, names in LABEL_SPACES.items():
         graphs = [to_label_space(g, space) for g in synthetic]
-        rooms, _, shapes = regions(graphs)
+        rooms, _, shapes = regions(graphs, args.room_degree)
         labels = np.concatenate([np.asarray(g.labels) for g in graphs])
         labelled = labeled_mask(labels)
         classes = np.array(sorted(names))
@@ -98,7 +121,7 @@ def main(argv=None):
         if args.with_prior:
             prior = np.ones(classes.size)
         models[space] = (classes, classifier, prior)
-    per_map = {name: regions([g]) for name, g in maps.items()}
+    per_map = {name: regions([g], args.room_degree) for name, g in maps.items()}
 
     reliability = {"predictions": {}, "confidences": {}}
 
