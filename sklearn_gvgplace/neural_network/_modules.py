@@ -119,30 +119,40 @@ class NeighborhoodBatchIterator:
     """Mini-batches of graph neighbourhoods that cover every row once an epoch.
 
     Each epoch visits the graph's connected components in a random order,
-    each breadth first from a random root, and cuts that visiting order into
-    consecutive batches of ``batch_size`` rows: a batch is a few patches of
-    neighbouring nodes, so most of its rows' edges lie inside it (with random
-    batches of b out of n rows an edge falls inside with probability about
-    (b / n)^2, and the graph term of eq. 6 is mostly zero, now and then huge).
+    each breadth first from a random root, cuts that visiting order into
+    patches of ``patch_size`` neighbouring rows, shuffles the patches and
+    packs them into batches of ``batch_size`` rows. Most of a row's edges lie
+    inside its patch, so inside its batch (with random batches of b out of n
+    rows an edge falls inside with probability about (b / n)^2, and the
+    graph term of eq. 6 is mostly zero, now and then huge); and a batch holds
+    patches from all over the training buildings, not one building's rooms
+    or corridor (batches cut straight from the visiting order were that,
+    and Adam, stepping from one building to the next, fitted the labels far
+    worse: ``benchmarks/adam_layer_fit.py``).
 
-    Every batch is yielded with the epoch's graph scale, the total weight of
-    the graph over the weight of the edges inside the epoch's batches: the
-    epoch's batch terms then add up to the full graph term, as in
-    Cluster-GCN's partitioning (Chiang et al. 2019).
+    Every batch is yielded with its graph scale: the total weight of the
+    graph over the weight of the edges inside the epoch's batches, times
+    ``n / b`` for a batch of b of the n rows. A batch's graph term is then an
+    estimate of the full one, as its mean cross-entropy is of the full mean,
+    so that a batch's loss weighs the two terms as the full-batch loss does
+    (the patches play the part of Cluster-GCN's clusters, Chiang et al.
+    2019).
 
     Parameters
     ----------
     dataset : RowDataset
     batch_size : int
     graph : _GraphEdges
-        The graph of the rows.
     generator : torch.Generator
-        Seeds the roots and the order of the components.
+        Seeds the roots, the order of the components and of the patches.
+    patch_size : int, default=32
+        Rows per patch of the visiting order.
     """
 
-    def __init__(self, dataset, batch_size, graph, generator, **kwargs):
+    def __init__(self, dataset, batch_size, graph, generator, patch_size=32, **kwargs):
         self.dataset = dataset
         self.batch_size = int(batch_size)
+        self.patch_size = max(1, int(patch_size))
         self.generator = generator
         n = len(dataset)
         rows = graph.rows.cpu().numpy()
@@ -173,7 +183,8 @@ class NeighborhoodBatchIterator:
         return -(-len(self.dataset) // self.batch_size)
 
     def _epoch_order(self):
-        """Rows in the order of one epoch: components shuffled, each BFS."""
+        """Rows in the order of one epoch: components shuffled, each visited
+        breadth first, the visiting order cut into patches, patches shuffled."""
         seed = int(torch.randint(2**31 - 1, (1,), generator=self.generator))
         rng = np.random.default_rng(seed)
         parts = []
@@ -190,7 +201,12 @@ class NeighborhoodBatchIterator:
                     return_predecessors=False,
                 )
                 parts.append(nodes[local])
-        return np.concatenate(parts) if parts else np.empty(0, dtype=np.int64)
+        if not parts:
+            return np.empty(0, dtype=np.int64)
+        order = np.concatenate(parts)
+        patch = np.arange(order.size) // self.patch_size
+        rank = rng.permutation(int(patch[-1]) + 1)
+        return order[np.argsort(rank[patch], kind="stable")]
 
     def __iter__(self):
         order = self._epoch_order()
@@ -200,7 +216,7 @@ class NeighborhoodBatchIterator:
         edge_batch = batch_of[self._rows]
         inside = edge_batch == batch_of[self._cols]
         within = float(self._weights[inside].sum())
-        scale = self._total / within if within > 0 else 0.0
+        ratio = self._total / within if within > 0 else 0.0
         # Each batch's own edges, found once an epoch (O(n + E)), not by
         # every batch scanning all n rows and E edges: in the graph's edge
         # order, with both ends as positions in the batch.
@@ -210,9 +226,11 @@ class NeighborhoodBatchIterator:
         edges = edges[np.argsort(edge_batch[edges], kind="stable")]
         bounds = np.searchsorted(edge_batch[edges], np.arange(len(self) + 1))
         ds = self.dataset
-        scale = torch.tensor(scale, dtype=torch.float64)
         for k, start in enumerate(range(0, order.size, b)):
             index = torch.as_tensor(order[start : start + b])
+            # A batch of b of the n rows stands for all n.
+            scale = ratio * order.size / len(index)
+            scale = torch.tensor(scale, dtype=torch.float64)
             own = edges[bounds[k] : bounds[k + 1]]
             batch_edges = tuple(
                 torch.as_tensor(a)
@@ -239,9 +257,10 @@ class FineTuneLoss(nn.Module):
     of b rows out of n it is multiplied by ``n (n - 1) / (b (b - 1))``, the
     inverse probability that an entry falls inside a random batch, so that
     its expectation is the full-batch term; a neighbourhood batch carries its
-    own scale (:class:`NeighborhoodBatchIterator`). The graph is attached with
-    :meth:`set_graph` (never through skorch's ``fit_params``, which skorch
-    would also hand to ``forward`` and to the train split).
+    own scale, to the same end (:class:`NeighborhoodBatchIterator`). The
+    graph is attached with :meth:`set_graph` (never through skorch's
+    ``fit_params``, which skorch would also hand to ``forward`` and to the
+    train split).
     """
 
     def __init__(self, lambda_graph=0.0, class_weight=None):

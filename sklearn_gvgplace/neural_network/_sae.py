@@ -190,18 +190,21 @@ class GraphRegularizedSAEClassifier(
     batch_size : int or None, default=None
         None = full batch (exact graph term). With Adam, mini-batches of this
         many rows (see ``batch_sampling``); the graph term of a batch uses
-        the graph entries with both ends in the batch, reweighted so that the
-        batches add up to the full term.
+        the graph entries with both ends in the batch, reweighted so that it
+        estimates the full term, as the batch's mean cross-entropy estimates
+        the full mean: a batch's loss weighs the two terms as the full-batch
+        loss does, whatever the number of rows.
     batch_sampling : {"neighborhood", "random"}, default="neighborhood"
         How Adam's fine-tuning mini-batches are drawn when a graph is given:
         ``"neighborhood"`` cuts a breadth-first visit of the graph (random
-        roots, components in random order) into batches, so that each batch
-        holds patches of neighbouring nodes and most of their edges, and
-        every row is seen once an epoch; ``"random"`` shuffles the rows, so
-        that a batch of b out of n rows holds a fraction of about (b / n)^2
-        of the edges and the graph term is mostly zero, now and then
-        ``(n / b)^2`` times one edge. Pretraining (no graph) and full batches
-        are not affected.
+        roots, components in random order) into patches of 32 neighbouring
+        rows and packs the patches, shuffled, into batches, so that each
+        batch holds most of its rows' edges, comes from all over the
+        training buildings, and every row is seen once an epoch;
+        ``"random"`` shuffles the rows, so that a batch of b out of n rows
+        holds a fraction of about (b / n)^2 of the edges and the graph term
+        is mostly zero, now and then ``(n / b)^2`` times one edge.
+        Pretraining (no graph) and full batches are not affected.
     random_state : int, RandomState instance or None, default=None
         Seeds the weight initialisation and the mini-batch shuffling. A fixed
         value gives identical predictions on CPU, across processes, for the

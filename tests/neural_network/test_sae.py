@@ -469,7 +469,7 @@ def test_class_weight_is_validated():
 
 
 # ------------------------------------------------------ neighbourhood batches
-def _iterator(n, edges, batch_size, seed=0):
+def _iterator(n, edges, batch_size, seed=0, patch_size=32):
     from sklearn_gvgplace.neural_network._graph_loss import _GraphEdges
     from sklearn_gvgplace.neural_network._modules import (
         NeighborhoodBatchIterator,
@@ -482,7 +482,7 @@ def _iterator(n, edges, batch_size, seed=0):
     graph = _GraphEdges(check_graph(S, n))
     data = RowDataset(torch.arange(n, dtype=torch.float32)[:, None], torch.zeros(n))
     return NeighborhoodBatchIterator(
-        data, batch_size, graph, torch.Generator().manual_seed(seed)
+        data, batch_size, graph, torch.Generator().manual_seed(seed), patch_size
     ), S
 
 
@@ -493,13 +493,14 @@ def _iterator(n, edges, batch_size, seed=0):
             st.just(n),
             st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1))),
             st.integers(1, 12),
+            st.integers(1, 8),
         )
     )
 )
 def test_neighborhood_batches_cover_every_row_once_with_the_epoch_scale(case):
-    n, edges, batch_size = case
+    n, edges, batch_size, patch_size = case
     edges = [(a, b) for a, b in edges if a != b]
-    it, S = _iterator(n, edges, batch_size)
+    it, S = _iterator(n, edges, batch_size, patch_size=patch_size)
     for _ in range(2):  # two epochs, two orders
         batches = list(it)
         assert len(batches) == len(it)
@@ -511,11 +512,12 @@ def test_neighborhood_batches_cover_every_row_once_with_the_epoch_scale(case):
             batch_of[idx.numpy()] = k
         upper = sp.triu(S, k=1).tocoo()
         within = upper.data[batch_of[upper.row] == batch_of[upper.col]].sum()
-        expected = upper.data.sum() / within if within > 0 else 0.0
+        ratio = upper.data.sum() / within if within > 0 else 0.0
         ends = it._rows, it._cols  # the graph's stored entries
         for X, (_, idx, scale, (r, c, own)) in batches:
             np.testing.assert_array_equal(X[:, 0].numpy(), idx.numpy())
-            assert float(scale) == pytest.approx(expected)
+            # A batch of b of the n rows estimates the whole graph's term.
+            assert float(scale) == pytest.approx(ratio * n / len(idx))
             # The batch's own edges: every entry with both ends in it, in
             # the graph's order, their ends as positions in the batch.
             here = np.isin(ends[0], idx.numpy()) & np.isin(ends[1], idx.numpy())
@@ -525,17 +527,35 @@ def test_neighborhood_batches_cover_every_row_once_with_the_epoch_scale(case):
 
 
 def test_neighborhood_batches_keep_most_edges_of_a_corridor():
-    n = 1000
-    it, _ = _iterator(n, [(i, i + 1) for i in range(n - 1)], 50)
+    n, patch = 1000, 32
+    it, _ = _iterator(n, [(i, i + 1) for i in range(n - 1)], 64, patch_size=patch)
     batches = list(it)
-    scale = float(batches[0][1][2])
-    # 20 batches of a chain cut at most 19 of its 999 edges
-    assert 1.0 <= scale <= 999 / 980
-    # a random batch of 50 of 1000 nodes would hold ~ 2.5 of the edges
-    inside = sum(
-        int(np.isin(idx.numpy() + 1, idx.numpy()).sum()) for _, (_, idx, *_) in batches
-    )
-    assert inside >= 980
+    # Edge (i, i + 1) weighs i + 1 (_iterator's weights).
+    kept = [
+        idx.numpy()[np.isin(idx.numpy() + 1, idx.numpy())] + 1.0
+        for _, (_, idx, *_) in batches
+    ]
+    inside = sum(k.size for k in kept)
+    # A breadth-first visit of a chain runs down both sides of its root, so
+    # a patch is at most two stretches of the chain; cutting the visit into
+    # 32 patches cuts at most two edges per patch. A random batch of 64 of
+    # 1000 nodes would hold about 4 of the 999 edges.
+    assert inside >= 999 - 2 * 32
+    ratio = float(batches[0][1][2]) * len(batches[0][1][1]) / n
+    total = 999 * 1000 / 2
+    assert ratio == pytest.approx(total / sum(k.sum() for k in kept))
+
+
+def test_neighborhood_batches_mix_the_buildings():
+    # 20 "buildings" (chains of 50 nodes): a batch cut straight from the
+    # visiting order would hold 2 or 3 of them; patches of 10 nodes, shuffled,
+    # fill a batch of 100 from up to 10.
+    edges = [(b * 50 + i, b * 50 + i + 1) for b in range(20) for i in range(49)]
+    it, _ = _iterator(1000, edges, 100, patch_size=10)
+    per_batch = [len(np.unique(idx.numpy() // 50)) for _, (_, idx, *_) in it]
+    assert np.mean(per_batch) >= 6
+    straight, _ = _iterator(1000, edges, 100, patch_size=1000)
+    assert max(len(np.unique(idx.numpy() // 50)) for _, (_, idx, *_) in straight) <= 3
 
 
 def test_adam_neighborhood_batches_train_with_the_graph_and_save(tmp_path):
