@@ -43,8 +43,8 @@ RECIPES = {
     },
 }
 # The same with a tenth of Adam's default step (0.01): at 100 buildings the
-# recipe's layer-2 networks fit their training rows far better with it
-# (benchmarks/adam_layer_fit.py).
+# recipe's layer-2 networks fitted their training rows far better with it
+# under the neighbourhood batches before 99072db (benchmarks/adam_layer_fit.py).
 RECIPES["adam-lr0.001"] = {**RECIPES["adam"], "fuse__estimator__learning_rate": 0.001}
 
 

@@ -127,8 +127,8 @@ class NeighborhoodBatchIterator:
     graph term of eq. 6 is mostly zero, now and then huge); and a batch holds
     patches from all over the training buildings, not one building's rooms
     or corridor (batches cut straight from the visiting order were that,
-    and Adam, stepping from one building to the next, fitted the labels far
-    worse: ``benchmarks/adam_layer_fit.py``).
+    and Adam, stepping from one building to the next, stalled at the
+    uniform guess: ``benchmarks/adam_layer_fit.py --patch-size``).
 
     Every batch is yielded with its graph scale: the total weight of the
     graph over the weight of the edges inside the epoch's batches, times
