@@ -87,6 +87,13 @@ def main(argv=None):
         "what the labels of the other real buildings are worth)",
     )
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--n-seeds",
+        type=int,
+        default=1,
+        help="make_gvg_pipeline(n_seeds=): networks of each kind from seeds "
+        "--seed, --seed + 1, ... (the pipelines built on it)",
+    )
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--n-jobs", type=int, default=None, help="parallel fits")
     parser.add_argument(
@@ -128,6 +135,7 @@ def main(argv=None):
         random_state=args.seed,
         params=json.loads(args.params),
         calibrate_cv=args.calibrate,
+        n_seeds=args.n_seeds,
     )
     print(f"estimators: {estimators}", file=sys.stderr)
     protocols = make_protocols(maps, protocols=args.protocols)

@@ -30,6 +30,12 @@ OUT = (
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    if not argv or any(a in ("-h", "--help") for a in argv):
+        # Without runs the shipped scores would be overwritten with nothing.
+        raise SystemExit(__doc__)
+    bad = [a for a in argv if "=" not in a or ":" not in a.partition("=")[2]]
+    if bad:
+        raise SystemExit(f"expected NAME=FILE:ESTIMATOR[:PROTOCOL,...], got {bad[0]!r}")
     scores = {}
     for arg in argv:
         name, _, source = arg.partition("=")

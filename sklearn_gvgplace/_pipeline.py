@@ -1,5 +1,7 @@
 """The paper's whole method as one scikit-learn Pipeline."""
 
+from numbers import Integral
+
 from sklearn.pipeline import Pipeline
 
 from .fusion import ConfidenceTreeFuser, SemiSupervisedVotingClassifier
@@ -23,6 +25,7 @@ def make_gvg_pipeline(
     room_door_width=0.9,
     room_shape=1.0,
     doorway_class=4,
+    n_seeds=1,
     random_state=None,
     n_jobs=None,
     **classifier_params,
@@ -119,8 +122,20 @@ def make_gvg_pipeline(
         (:data:`~sklearn_gvgplace.experiments.LABEL_SPACES`); models of the
         paper's three classes are not affected. Set None when class 4 of
         your labels is not a doorway.
+    n_seeds : int, default=1
+        Networks of each kind, trained from different seeds; each layer is
+        classified by the mean probabilities of all of them. With ``k > 1``
+        the members are ``ranges``, ``hand``, ``ranges_1``, ``hand_1``, ...,
+        ``ranges_<k-1>``, ``hand_<k-1>`` (``ensemble=False``: ``ranges``,
+        ``ranges_1``, ... in a
+        :class:`~sklearn_gvgplace.fusion.SemiSupervisedVotingClassifier`), and
+        an int ``random_state`` seeds copy ``i`` with ``random_state + i``, so
+        that ``n_seeds=2, random_state=0`` averages the networks of
+        ``random_state=0`` and ``random_state=1``. Training costs ``k`` times
+        as much; the labels depend less on the seed.
     random_state : int, RandomState instance or None, default=None
-        Seed of the classifiers.
+        Seed of the classifiers (an instance or None is handed to every
+        network as it is).
     n_jobs : int, default=None
         Parallel maps in the transformer.
     **classifier_params : dict
@@ -145,13 +160,24 @@ def make_gvg_pipeline(
     """
     from .neural_network import GraphRegularizedSAEClassifier  # imports torch
 
-    def network(**extra):
+    if isinstance(n_seeds, bool) or not isinstance(n_seeds, Integral) or n_seeds < 1:
+        raise ValueError(
+            f"make_gvg_pipeline: n_seeds must be an int >= 1, got {n_seeds!r}."
+        )
+
+    def network(copy, **extra):
+        seed = random_state
+        if isinstance(random_state, Integral) and not isinstance(random_state, bool):
+            seed = random_state + copy
         return GraphRegularizedSAEClassifier(
             lambda_graph=lambda_graph,
             max_range=max_range,
-            random_state=random_state,
+            random_state=seed,
             **{**classifier_params, **extra},
         )
+
+    def member_name(kind, copy):
+        return kind if copy == 0 else f"{kind}_{copy}"
 
     if ensemble:
         if "hand_features" in classifier_params:
@@ -159,11 +185,18 @@ def make_gvg_pipeline(
                 "make_gvg_pipeline: ensemble=True sets hand_features for each "
                 "network (ranges: False, hand: True); do not pass it."
             )
-        classifier = SemiSupervisedVotingClassifier(
-            [("ranges", network()), ("hand", network(hand_features=True))]
-        )
+        kinds = {"ranges": {}, "hand": {"hand_features": True}}
     else:
-        classifier = network()
+        kinds = {"ranges": {}}
+    members = [
+        (member_name(kind, copy), network(copy, **extra))
+        for copy in range(n_seeds)
+        for kind, extra in kinds.items()
+    ]
+    if len(members) == 1:
+        classifier = members[0][1]
+    else:
+        classifier = SemiSupervisedVotingClassifier(members)
     return Pipeline(
         [
             (

@@ -174,3 +174,40 @@ def test_fusion_of_the_default_and_of_the_paper_pipeline():
     assert (fuse.fusion, fuse.use_completeness) == ("mean", True)
     fuse = make_paper_pipeline()[-1]
     assert (fuse.fusion, fuse.use_completeness) == ("confidence_tree", True)
+
+
+def test_n_seeds_averages_the_networks_of_consecutive_seeds(table):
+    # n_seeds=2 from seed 0 is the mean of the networks of seeds 0 and 1: with
+    # one layer and no room vote the pipeline's output is that mean itself.
+    kw = dict(n_layers=1, room_vote=0.0, doorway_class=None, **FAST)
+    both = make_gvg_pipeline(n_seeds=2, random_state=0, **kw)
+    members = both[-1].estimator.estimators
+    assert [n for n, _ in members] == ["ranges", "hand", "ranges_1", "hand_1"]
+    assert [e.random_state for _, e in members] == [0, 0, 1, 1]
+    assert [e.hand_features for _, e in members] == [False, True, False, True]
+    proba = both.fit(table, table.labels).predict_proba(table)
+    single = [
+        make_gvg_pipeline(random_state=seed, **kw)
+        .fit(table, table.labels)
+        .predict_proba(table)
+        for seed in (0, 1)
+    ]
+    assert not np.allclose(single[0], single[1])
+    np.testing.assert_allclose(proba, (single[0] + single[1]) / 2, atol=1e-6)
+
+
+def test_n_seeds_with_one_network_per_kind_and_bad_values():
+    pipe = make_gvg_pipeline(ensemble=False, n_seeds=3, random_state=5)
+    members = pipe[-1].estimator.estimators
+    assert [(n, e.random_state) for n, e in members] == [
+        ("ranges", 5),
+        ("ranges_1", 6),
+        ("ranges_2", 7),
+    ]
+    # A RandomState instance or None is handed on as it is.
+    rng = np.random.RandomState(0)
+    pipe = make_gvg_pipeline(n_seeds=2, random_state=rng)
+    assert all(e.random_state is rng for _, e in pipe[-1].estimator.estimators)
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(ValueError, match="n_seeds must be an int >= 1"):
+            make_gvg_pipeline(n_seeds=bad)

@@ -511,16 +511,18 @@ def run_protocols(
     return out
 
 
-def _make_self_training(random_state=0):
+def _make_self_training(random_state=0, n_seeds=1):
     from .._pipeline import make_gvg_pipeline
     from ..semi_supervised import ClassBalancedSelfTrainingClassifier
 
     return ClassBalancedSelfTrainingClassifier(
-        make_gvg_pipeline(random_state=random_state)
+        make_gvg_pipeline(random_state=random_state, n_seeds=n_seeds)
     )
 
 
-def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv=None):
+def protocol_estimators(
+    names=None, *, random_state=0, params=None, calibrate_cv=None, n_seeds=1
+):
     """The estimators the protocols compare, by name.
 
     Parameters
@@ -546,6 +548,11 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
         with this many folds of training maps (its probabilities are then
         calibrated on maps held out of each fold's training); None: no
         calibration.
+    n_seeds : int, default=1
+        ``n_seeds`` of :func:`~sklearn_gvgplace.make_gvg_pipeline` for the
+        estimators built on it (``"default"``, ``"ensemble"``,
+        ``"self-training"``): networks of each kind from that many seeds.
+        The others (the paper's pipeline, the baselines) are not changed.
 
     Returns
     -------
@@ -559,10 +566,12 @@ def protocol_estimators(names=None, *, random_state=0, params=None, calibrate_cv
     )
 
     factories = {
-        "default": make_gvg_pipeline,
+        "default": partial(make_gvg_pipeline, n_seeds=n_seeds),
         "paper": make_paper_pipeline,
-        "ensemble": partial(make_gvg_pipeline, ensemble=True, fusion="confidence_tree"),
-        "self-training": _make_self_training,
+        "ensemble": partial(
+            make_gvg_pipeline, ensemble=True, fusion="confidence_tree", n_seeds=n_seeds
+        ),
+        "self-training": partial(_make_self_training, n_seeds=n_seeds),
         "SPCoGVG": make_spcogvg_pipeline,
         "SVM": make_svm_pipeline,
         "AdaBoost": make_adaboost_pipeline,
