@@ -8,7 +8,9 @@ thread pools limited by ``worker_env()``), ``make_buildings(8, n_jobs=-1)`` and 
 2 workers over 1 (target >= 1.7 on 2 cores), whether the results are
 identical, the CPU seconds the worker processes used per wall second (the
 cores they actually got: 2 workers on a busy machine may get fewer than 2),
-the ceiling (the work 2 busy processes do against 1, before and after),
+the ceiling (the work 2 busy processes do against 1, before and after), the
+workload ceiling (two processes making the same buildings at once, no
+cluster, against one: what the hardware allows this work),
 and the load average of the machine beside each figure (other users' work
 slows the 2-worker run most). The workers are started and warmed up
 (imports, numba caches) before the clock starts. joblib runs the tasks of a
@@ -136,6 +138,48 @@ def ceiling(seconds=1.5):
     return two / one
 
 
+def _timed_buildings(n_buildings, scale):
+    start = time.perf_counter()
+    make_buildings(n_buildings, scale=scale, random_state=0)
+    return time.perf_counter() - start
+
+
+def _single_threaded_worker():
+    global _LIMITS
+    import numba
+    import threadpoolctl
+    import torch
+
+    numba.set_num_threads(1)
+    torch.set_num_threads(1)
+    _LIMITS = threadpoolctl.threadpool_limits(1)
+    _timed_buildings(2, 0.2)  # imports and numba caches, off the clock
+
+
+def workload_ceiling(n_buildings, scale, repeat):
+    """Two processes making the same buildings at once, against one alone.
+
+    No cluster: each process times its own ``make_buildings``. With the
+    spin loop of :func:`ceiling` this separates what the hardware gives this
+    workload (two processes sharing caches and memory bandwidth) from what
+    the cluster adds (dispatch, transfer, scheduling).
+    """
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(
+        2, initializer=_single_threaded_worker
+    ) as pool:
+        pool.map(time.sleep, [0.1, 0.1], chunksize=1)
+        one = min(
+            pool.apply(_timed_buildings, (n_buildings, scale)) for _ in range(repeat)
+        )
+        two = min(
+            max(pool.starmap(_timed_buildings, [(n_buildings, scale)] * 2, chunksize=1))
+            for _ in range(repeat)
+        )
+    return one, two
+
+
 def _cpu_seconds():
     return time.process_time()
 
@@ -235,6 +279,12 @@ def main():
         f"(grid {args.grid!r}: {GRID}); {load()}"
     )
     print(f"ceiling: 2 busy processes do {ceiling():.2f}x the work of 1 ({load()})")
+    one, two = workload_ceiling(args.n_buildings, args.scale, max(args.repeat, 2))
+    print(
+        f"workload ceiling: make_buildings({args.n_buildings}) alone {one:.2f} s, "
+        f"in two processes at once {two:.2f} s each: {2 * one / two:.2f}x the work "
+        f"of 1, no cluster ({load()})"
+    )
     # 1 worker: joblib runs the tasks of a 1-core cluster in the calling
     # process (n_jobs resolves to 1), so the reference runs here, one thread
     # per pool like a worker.
