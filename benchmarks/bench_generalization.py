@@ -88,11 +88,18 @@ def main(argv=None):
     )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
+        "--network-seed",
+        type=int,
+        default=None,
+        help="random_state of the estimators (default: --seed, which also "
+        "seeds the synthetic buildings and the scans' headings)",
+    )
+    parser.add_argument(
         "--n-seeds",
         type=int,
         default=1,
         help="make_gvg_pipeline(n_seeds=): networks of each kind from seeds "
-        "--seed, --seed + 1, ... (the pipelines built on it)",
+        "s, s + 1, ..., s the network seed (the pipelines built on it)",
     )
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--n-jobs", type=int, default=None, help="parallel fits")
@@ -132,7 +139,7 @@ def main(argv=None):
     )
     estimators = protocol_estimators(
         args.estimators,
-        random_state=args.seed,
+        random_state=args.seed if args.network_seed is None else args.network_seed,
         params=json.loads(args.params),
         calibrate_cv=args.calibrate,
         n_seeds=args.n_seeds,

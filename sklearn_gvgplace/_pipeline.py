@@ -132,7 +132,10 @@ def make_gvg_pipeline(
         an int ``random_state`` seeds copy ``i`` with ``random_state + i``, so
         that ``n_seeds=2, random_state=0`` averages the networks of
         ``random_state=0`` and ``random_state=1``. Training costs ``k`` times
-        as much; the labels depend less on the seed.
+        as much. On the cross-building protocols two seeds were not better
+        than one (``docs/results.md``): in one of two runs they tied, in the
+        other a network that misread one building's corridors pulled the
+        mean of four down with it.
     random_state : int, RandomState instance or None, default=None
         Seed of the classifiers (an instance or None is handed to every
         network as it is).
