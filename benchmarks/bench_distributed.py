@@ -145,14 +145,10 @@ def _timed_buildings(n_buildings, scale):
 
 
 def _single_threaded_worker():
-    global _LIMITS
-    import numba
-    import threadpoolctl
-    import torch
-
-    numba.set_num_threads(1)
-    torch.set_num_threads(1)
-    _LIMITS = threadpoolctl.threadpool_limits(1)
+    # The pool's processes keep one_thread() on for their whole life.
+    global _ONE_THREAD
+    _ONE_THREAD = one_thread()
+    _ONE_THREAD.__enter__()
     _timed_buildings(2, 0.2)  # imports and numba caches, off the clock
 
 
@@ -169,7 +165,6 @@ def workload_ceiling(n_buildings, scale, repeat):
     with multiprocessing.get_context("spawn").Pool(
         2, initializer=_single_threaded_worker
     ) as pool:
-        pool.map(time.sleep, [0.1, 0.1], chunksize=1)
         one = min(
             pool.apply(_timed_buildings, (n_buildings, scale)) for _ in range(repeat)
         )
