@@ -1,9 +1,12 @@
 """Benchmark: 1 against 2 dask.distributed workers (or Ray) through joblib.
 
 Times, with 1 worker and then on a LocalCluster of 2 (one thread each,
-thread pools limited by ``worker_env()``), ``make_buildings(8, n_jobs=-1)`` and a
-4-candidate ``GridSearchCV`` of ``make_gvg_pipeline`` (3 small buildings,
-2 layers, few epochs, one fold per map) under
+started with ``dask_worker_config()``: thread pools limited as by
+``worker_env()``, and no ``MALLOC_TRIM_THRESHOLD_``, which dask sets by
+default and ``--dask-malloc-trim`` keeps, for comparison),
+``make_buildings(8, n_jobs=-1)`` and a 4-candidate ``GridSearchCV`` of
+``make_gvg_pipeline`` (3 small buildings, 2 layers, few epochs, one fold per
+map) under
 ``joblib.parallel_config(backend="dask")``. Prints the times, the speed-up of
 2 workers over 1 (target >= 1.7 on 2 cores), whether the results are
 identical, the CPU seconds the worker processes used per wall second (the
@@ -18,7 +21,8 @@ slows the 2-worker run most). The workers are started and warmed up
 pools at one thread. ``--ray`` adds Ray with 2 CPUs.
 
 Run: ``PYTHONPATH=. python benchmarks/bench_distributed.py [--repeat 2] [--ray]
-[--scale 1.0] [--grid layers|equal] [--search-scale 0.3] [--refit]``
+[--scale 1.0] [--grid layers|equal] [--search-scale 0.3] [--refit]
+[--dask-malloc-trim]``
 (the workers import the package from the environment or from PYTHONPATH).
 """
 
@@ -34,7 +38,7 @@ from sklearn.model_selection import GridSearchCV, GroupKFold
 
 from sklearn_gvgplace import NodeTable, labeled_accuracy, make_gvg_pipeline
 from sklearn_gvgplace.datasets import make_buildings
-from sklearn_gvgplace.utils import worker_env
+from sklearn_gvgplace.utils import dask_worker_config, worker_env
 from sklearn_gvgplace.utils._parallel import _thread_counts
 
 # Two grids of 4 candidates. "layers" (the figures of docs/cluster.rst) mixes
@@ -88,29 +92,33 @@ def grid_search(X):
 
 
 def timed(func, repeat, cpu, *args):
-    """Best wall time of ``repeat`` runs, and the cores the workers got."""
+    """Best wall time of ``repeat`` runs, the cores the workers got, and
+    their CPU seconds per run."""
     best, out = np.inf, None
     cpu_start, wall_start = cpu(), time.perf_counter()
     for _ in range(repeat):
         start = time.perf_counter()
         out = func(*args)
         best = min(best, time.perf_counter() - start)
-    cores = (cpu() - cpu_start) / (time.perf_counter() - wall_start)
-    return best, out, cores
+    cpu_seconds = cpu() - cpu_start
+    cores = cpu_seconds / (time.perf_counter() - wall_start)
+    return best, out, cores, cpu_seconds / repeat
 
 
 def run(backend, repeat, n_buildings, X, cpu, scale=1.0):
     print(f"  {backend}: {load()} before")
     with parallel_config(backend=backend):
-        t_build, graphs, cores = timed(buildings, repeat, cpu, n_buildings, scale)
+        t_build, graphs, cores, cpu_s = timed(
+            buildings, repeat, cpu, n_buildings, scale
+        )
         print(
             f"  make_buildings({n_buildings}): {t_build:.2f} s, "
-            f"workers' CPU / wall {cores:.2f} ({load()})"
+            f"workers' CPU / wall {cores:.2f}, {cpu_s:.2f} CPU s per run ({load()})"
         )
-        t_search, search, cores = timed(grid_search, repeat, cpu, X)
+        t_search, search, cores, cpu_s = timed(grid_search, repeat, cpu, X)
         print(
             f"  GridSearchCV 4 candidates x 3 folds: {t_search:.2f} s, "
-            f"workers' CPU / wall {cores:.2f} ({load()})"
+            f"workers' CPU / wall {cores:.2f}, {cpu_s:.2f} CPU s per run ({load()})"
         )
     return {"build": (t_build, graphs), "search": (t_search, search)}
 
@@ -179,18 +187,23 @@ def _cpu_seconds():
     return time.process_time()
 
 
+def _malloc_trim():
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_")
+
+
 def _workers_cpu(client):
     return sum(client.run(_cpu_seconds).values())
 
 
-def dask_cluster(n_workers):
+def dask_cluster(n_workers, dask_malloc_trim=False):
     import dask
     from distributed import Client, LocalCluster
 
-    limits = {
-        f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in worker_env().items()
-    }
-    with dask.config.set(limits):
+    config = dask_worker_config()
+    if dask_malloc_trim:
+        # dask's own default, for comparison (see dask_worker_config).
+        config["distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"] = 65536
+    with dask.config.set(config):
         cluster = LocalCluster(
             n_workers=n_workers,
             threads_per_worker=1,
@@ -199,7 +212,11 @@ def dask_cluster(n_workers):
         )
     client = Client(cluster)
     threads = {str(c) for c in client.run(_thread_counts).values()}
-    print(f"{n_workers} worker(s), threads per worker: {threads}")
+    trim = set(client.run(_malloc_trim).values())
+    print(
+        f"{n_workers} worker(s), threads per worker: {threads}, "
+        f"MALLOC_TRIM_THRESHOLD_: {trim}"
+    )
     return cluster, client
 
 
@@ -256,6 +273,12 @@ def main():
     )
     parser.add_argument("--grid", choices=sorted(GRIDS), default="layers")
     parser.add_argument(
+        "--dask-malloc-trim",
+        action="store_true",
+        help="start the workers with dask's MALLOC_TRIM_THRESHOLD_=65536 "
+        "instead of dask_worker_config()'s none",
+    )
+    parser.add_argument(
         "--search-scale",
         type=float,
         default=0.3,
@@ -289,7 +312,7 @@ def main():
         cpu = time.process_time
         one = run("sequential", args.repeat, args.n_buildings, X, cpu, args.scale)
 
-    cluster, client = dask_cluster(2)
+    cluster, client = dask_cluster(2, args.dask_malloc_trim)
     try:
         client.run(warm_up)
         # CPU seconds of the worker processes: how many cores they got.

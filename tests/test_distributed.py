@@ -21,7 +21,7 @@ from sklearn_gvgplace import (
 )
 from sklearn_gvgplace.datasets import make_buildings
 from sklearn_gvgplace.experiments import Fold, Protocol, run_protocols
-from sklearn_gvgplace.utils import worker_env
+from sklearn_gvgplace.utils import dask_worker_config, worker_env
 from sklearn_gvgplace.utils._parallel import _thread_counts
 
 pytestmark = pytest.mark.slow
@@ -44,6 +44,18 @@ def _package_file():
         return sklearn_gvgplace.__file__
 
     return package_file
+
+
+def _environ_getter(name):
+    """A function reading one variable of a worker's environment (local, so
+    pickled by value)."""
+
+    def get():
+        import os
+
+        return os.environ.get(name)
+
+    return get
 
 
 # torch's reductions may depend on its thread count: one thread here and on
@@ -124,14 +136,21 @@ def test_dask_local_cluster_equals_serial(serial):
     distributed = pytest.importorskip("distributed")
 
     # Set before the worker processes spawn, so numba and torch see them.
-    limits = {f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in ENV.items()}
-    with dask.config.set(limits):
+    config = {
+        **dask_worker_config(),
+        "distributed.nanny.pre-spawn-environ.PYTHONPATH": ENV["PYTHONPATH"],
+    }
+    # The nanny copies its pre-spawn environment into this process's.
+    trim_here = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    with dask.config.set(config):
         cluster = distributed.LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         )
     with cluster, distributed.Client(cluster) as client:
         files = client.run(_package_file())
         assert set(files.values()) == {sklearn_gvgplace.__file__}
+        trims = client.run(_environ_getter("MALLOC_TRIM_THRESHOLD_"))
+        assert set(trims.values()) == {trim_here}
         counts = client.run(_thread_counts)
         assert len(counts) == 2
         for found in counts.values():

@@ -12,7 +12,7 @@ limits of a cluster's workers (:func:`worker_env`).
 
 from ._graphs import check_graph, induced_edges, symmetric_csr
 from ._labels import UNLABELED, labeled_mask, unlabeled_mask
-from ._parallel import worker_env
+from ._parallel import dask_worker_config, worker_env
 from ._routing import GraphNotRequestedWarning
 from ._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MAX, P_MIN, P_MISS
 from ._validation import check_ranges
@@ -27,6 +27,7 @@ __all__ = [
     "UNLABELED",
     "check_graph",
     "check_ranges",
+    "dask_worker_config",
     "induced_edges",
     "labeled_mask",
     "symmetric_csr",

@@ -10,7 +10,7 @@ from numbers import Integral
 from joblib.parallel import get_active_backend
 from sklearn.utils.parallel import Parallel, delayed
 
-__all__ = ["parallel_starmap", "worker_env"]
+__all__ = ["dask_worker_config", "parallel_starmap", "worker_env"]
 
 # The variables joblib's loky backend sets in its own workers (numba's among
 # them); Dask's nanny sets only OMP, MKL and OpenBLAS, Ray only OMP.
@@ -73,9 +73,11 @@ def worker_env(n_threads=1):
     reads ``NUMBA_NUM_THREADS`` and torch ``OMP_NUM_THREADS`` when first
     imported, the BLAS libraries when loaded. With ``n_threads`` equal to the
     threads per worker, numba's parallel kernels, torch and BLAS use one core
-    per task and nothing oversubscribes. ``LocalCluster(env=worker_env())``,
-    ``ray.init(runtime_env={"env_vars": worker_env()})`` or ``export`` lines
-    in a batch script; see the "Running on a cluster" page of the docs.
+    per task and nothing oversubscribes. ``ray.init(runtime_env={"env_vars":
+    worker_env()})`` or ``export`` lines in a batch script; for Dask,
+    :func:`dask_worker_config` gives them as the nanny's pre-spawn
+    environment (``LocalCluster(env=...)`` sets them after numba has read
+    its own). See the "Running on a cluster" page of the docs.
 
     Parameters
     ----------
@@ -100,6 +102,70 @@ def worker_env(n_threads=1):
     ):
         raise ValueError(f"n_threads must be an integer >= 1; got {n_threads!r}.")
     return dict.fromkeys(_THREAD_VARIABLES, str(int(n_threads)))
+
+
+def dask_worker_config(n_threads=1):
+    """Dask configuration that starts a cluster's workers ready for this package.
+
+    Pass it to ``dask.config.set`` around the ``LocalCluster`` (or put it in
+    the workers' dask configuration). Two settings of the nanny's
+    ``pre-spawn-environ``, the environment a worker process starts with:
+
+    - the thread limits of :func:`worker_env`, so that numba, torch and BLAS
+      use ``n_threads`` threads each;
+    - no ``MALLOC_TRIM_THRESHOLD_``. Dask sets it to 64 KiB by default, so
+      that a worker hands freed memory back to the system at once. That also
+      turns off glibc's adaptive ``mmap`` threshold: every large numpy array
+      is then mapped and unmapped anew, and its pages faulted in again. The
+      package's per-map work allocates many such arrays; measured on 2
+      workers (``benchmarks/bench_distributed.py``), dask's setting made
+      ``make_buildings`` tasks cost about 1.6 times their CPU time in one
+      process, this one about the same. A worker then keeps the memory it
+      freed for its next task instead of returning it.
+
+    A variable already set in the environment of the process that starts
+    the cluster still reaches the workers: a process that has started a
+    cluster with dask's default carries ``MALLOC_TRIM_THRESHOLD_`` from then
+    on (the nanny sets it in its own environment before spawning).
+
+    Parameters
+    ----------
+    n_threads : int, default=1
+        Threads per pool; the threads per worker.
+
+    Returns
+    -------
+    config : dict
+        Dotted ``distributed.nanny.pre-spawn-environ.*`` keys; ``None``
+        unsets a variable dask would set.
+
+    See Also
+    --------
+    worker_env : the same thread limits as environment variables (Ray,
+        batch scripts).
+
+    Examples
+    --------
+    >>> from sklearn_gvgplace.utils import dask_worker_config
+    >>> config = dask_worker_config()
+    >>> config["distributed.nanny.pre-spawn-environ.NUMBA_NUM_THREADS"]
+    '1'
+    >>> config["distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"] is None
+    True
+
+    Then, with ``dask.distributed`` installed::
+
+        import dask
+        from dask.distributed import Client, LocalCluster
+
+        with dask.config.set(dask_worker_config()):
+            cluster = LocalCluster(n_workers=2, threads_per_worker=1)
+        client = Client(cluster)
+    """
+    prefix = "distributed.nanny.pre-spawn-environ."
+    config = {prefix + k: v for k, v in worker_env(n_threads).items()}
+    config[prefix + "MALLOC_TRIM_THRESHOLD_"] = None
+    return config
 
 
 def _thread_counts():

@@ -6,7 +6,7 @@ import pytest
 from joblib import parallel_config, register_parallel_backend
 from joblib._parallel_backends import ThreadingBackend
 
-from sklearn_gvgplace.utils import worker_env
+from sklearn_gvgplace.utils import dask_worker_config, worker_env
 from sklearn_gvgplace.utils._parallel import parallel_starmap
 
 
@@ -44,6 +44,33 @@ def test_worker_env():
     for bad in [0, 1.5, True, "1"]:
         with pytest.raises(ValueError, match="n_threads"):
             worker_env(bad)
+
+
+def test_dask_worker_config():
+    prefix = "distributed.nanny.pre-spawn-environ."
+    config = dask_worker_config(3)
+    assert all(key.startswith(prefix) for key in config)
+    # The thread limits of worker_env, and dask's malloc trim unset.
+    assert {k: v for k, v in config.items() if v is not None} == {
+        prefix + k: v for k, v in worker_env(3).items()
+    }
+    assert config[prefix + "MALLOC_TRIM_THRESHOLD_"] is None
+    with pytest.raises(ValueError, match="n_threads"):
+        dask_worker_config(0)
+
+
+def test_dask_worker_config_unsets_dask_default():
+    dask = pytest.importorskip("dask")
+    pytest.importorskip("distributed")  # its defaults: the key to unset
+    key = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
+    assert dask.config.get(key) is not None
+    with dask.config.set(dask_worker_config()):
+        assert dask.config.get(key) is None
+        assert (
+            dask.config.get(key.replace("MALLOC_TRIM_THRESHOLD_", "NUMBA_NUM_THREADS"))
+            == "1"
+        )
+    assert dask.config.get(key) is not None
 
 
 class _NoStreamBackend(ThreadingBackend):
