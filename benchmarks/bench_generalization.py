@@ -69,7 +69,7 @@ def main(argv=None):
         metavar=("LOW", "HIGH"),
         help="make_buildings(corridor_width_range=): half of the synthetic "
         "buildings get corridors this many times as wide as their style's "
-        "(default: 1 1, the recipe's)",
+        "(default: the recipe's, TRAINING_CORRIDOR_WIDTH_RANGE: 1 2)",
     )
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")

@@ -134,12 +134,22 @@ DEFAULT_VARIETY = "realistic"
 #: maps' (``docs/results.md``).
 TRAINING_FURNITURE_RANGE = (0.1, 1.0)
 
+#: Corridor widths of the default recipe's synthetic buildings: half of them
+#: get corridors 1 to 2 times as wide as their style's
+#: (``corridor_width_range`` of
+#: :func:`~sklearn_gvgplace.datasets.make_buildings`, whose own default is
+#: ``(1, 1)``). Real buildings' halls are wider than the styles' corridors;
+#: without wide corridors in training, whether the networks call such a hall
+#: a corridor or a room changes from seed to seed (``docs/results.md``).
+TRAINING_CORRIDOR_WIDTH_RANGE = (1.0, 2.0)
+
 
 def make_synthetic_training_set(
     n_buildings=None,
     *,
     variety="default",
     furniture_range="default",
+    corridor_width_range="default",
     random_state=0,
     n_jobs=None,
     **kwargs,
@@ -158,6 +168,10 @@ def make_synthetic_training_set(
         ``furniture_range`` of ``make_buildings`` (used by the realistic
         variety); ``"default"`` means the recipe's
         (:data:`TRAINING_FURNITURE_RANGE`).
+    corridor_width_range : (float, float) or "default", default="default"
+        ``corridor_width_range`` of ``make_buildings`` (used by the
+        realistic variety); ``"default"`` means the recipe's
+        (:data:`TRAINING_CORRIDOR_WIDTH_RANGE`).
     random_state : int, default=0
     n_jobs : int, default=None
         Parallel buildings.
@@ -176,10 +190,13 @@ def make_synthetic_training_set(
     variety = DEFAULT_VARIETY if variety == "default" else variety
     if isinstance(furniture_range, str) and furniture_range == "default":
         furniture_range = TRAINING_FURNITURE_RANGE
+    if isinstance(corridor_width_range, str) and corridor_width_range == "default":
+        corridor_width_range = TRAINING_CORRIDOR_WIDTH_RANGE
     return make_buildings(
         n,
         variety=variety,
         furniture_range=furniture_range,
+        corridor_width_range=corridor_width_range,
         random_state=random_state,
         n_jobs=n_jobs,
         **kwargs,

@@ -152,7 +152,11 @@ def build_pretrained(
         What it was trained on, its parameters and the fit time.
     """
     from .. import __version__, make_gvg_pipeline
-    from ..experiments import TRAINING_FURNITURE_RANGE, make_synthetic_training_set
+    from ..experiments import (
+        TRAINING_CORRIDOR_WIDTH_RANGE,
+        TRAINING_FURNITURE_RANGE,
+        make_synthetic_training_set,
+    )
     from ..experiments._generalization import fit_weighted
     from ..persistence import save_model
 
@@ -200,6 +204,11 @@ def build_pretrained(
             "variety": variety,
             "furniture_range": repr(
                 synthetic_params.get("furniture_range", TRAINING_FURNITURE_RANGE)
+            ),
+            "corridor_width_range": repr(
+                synthetic_params.get(
+                    "corridor_width_range", TRAINING_CORRIDOR_WIDTH_RANGE
+                )
             ),
             **{k: repr(v) for k, v in synthetic_params.items()},
         },

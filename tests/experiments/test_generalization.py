@@ -434,9 +434,10 @@ def test_run_protocols_keeps_probabilities_and_the_temperature_of_calibration():
     )
 
 
-def test_training_set_uses_the_recipes_furniture():
+def test_training_set_uses_the_recipes_furniture_and_corridors():
     from sklearn_gvgplace.datasets import make_buildings
     from sklearn_gvgplace.experiments import (
+        TRAINING_CORRIDOR_WIDTH_RANGE,
         TRAINING_FURNITURE_RANGE,
         make_synthetic_training_set,
     )
@@ -444,10 +445,16 @@ def test_training_set_uses_the_recipes_furniture():
     kw = dict(scale=0.3, random_state=2)
     recipe = make_synthetic_training_set(3, **kw)
     light = make_buildings(
-        3, variety="realistic", furniture_range=TRAINING_FURNITURE_RANGE, **kw
+        3,
+        variety="realistic",
+        furniture_range=TRAINING_FURNITURE_RANGE,
+        corridor_width_range=TRAINING_CORRIDOR_WIDTH_RANGE,
+        **kw,
     )
     generator = make_buildings(3, variety="realistic", **kw)
-    own = make_synthetic_training_set(3, furniture_range=(0.25, 3.0), **kw)
+    own = make_synthetic_training_set(
+        3, furniture_range=(0.25, 3.0), corridor_width_range=(1, 1), **kw
+    )
     for a, b, c, d in zip(recipe, light, generator, own):
         np.testing.assert_array_equal(a.positions, b.positions)
         np.testing.assert_array_equal(c.positions, d.positions)
@@ -455,4 +462,10 @@ def test_training_set_uses_the_recipes_furniture():
     assert any(
         a.positions.shape != c.positions.shape or np.any(a.positions != c.positions)
         for a, c in zip(recipe, generator)
+    )
+    # Nor are its corridors: some building of the recipe is widened.
+    narrow = make_synthetic_training_set(3, corridor_width_range=(1, 1), **kw)
+    assert any(
+        a.positions.shape != n.positions.shape or np.any(a.positions != n.positions)
+        for a, n in zip(recipe, narrow)
     )
