@@ -201,8 +201,8 @@ def dask_cluster(n_workers, dask_malloc_trim=False):
 
     config = dask_worker_config()
     if dask_malloc_trim:
-        # dask's own default, for comparison (see dask_worker_config).
-        config["distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"] = 65536
+        # Leave dask's own default in place, for comparison.
+        del config["distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"]
     with dask.config.set(config):
         cluster = LocalCluster(
             n_workers=n_workers,

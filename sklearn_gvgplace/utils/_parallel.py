@@ -119,8 +119,8 @@ def dask_worker_config(n_threads=1):
       is then mapped and unmapped anew, and its pages faulted in again. The
       package's per-map work allocates many such arrays; measured on 2
       workers (``benchmarks/bench_distributed.py``), dask's setting made
-      ``make_buildings`` tasks cost about 1.6 times their CPU time in one
-      process, this one about the same. A worker then keeps the memory it
+      ``make_buildings`` tasks cost 1.35 times their CPU time in one
+      process, this one 1.1 times. A worker then keeps the memory it
       freed for its next task instead of returning it.
 
     A variable already set in the environment of the process that starts
