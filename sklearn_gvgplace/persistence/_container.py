@@ -94,10 +94,24 @@ def _no_constants(name):
     _fail(f"invalid JSON constant {name}")
 
 
+def _framed_like_safetensors(data):
+    """Whether ``data`` opens as a safetensors container does: an 8-byte
+    header length that fits the file, then a JSON object."""
+    if len(data) < 10:
+        return False
+    n = int.from_bytes(data[:8], "little")
+    return 2 <= n <= len(data) - 8 and data[8:9] == b"{"
+
+
 def _sniff(data):
     """Name the foreign formats a user may pass by mistake (refusing pickles)."""
     if not data:
         _fail("the file is empty (0 bytes); it is not a model file")
+    # A container's first bytes are its header's length, which may happen to
+    # look like a pickle's or zlib's magic bytes (one length in a few
+    # thousand): the container's own framing decides first.
+    if _framed_like_safetensors(data):
+        return
     if data[0] == 0x80 and len(data) > 1 and 2 <= data[1] <= 5:
         _fail(
             f"this is a Python pickle (protocol {data[1]}), as written by "

@@ -425,6 +425,30 @@ def test_foreign_files(tmp_path, content, message):
         load_model(path)
 
 
+@pytest.mark.parametrize(
+    ("low_bytes", "looks_like"), [(0x0380, "pickle 3"), (0x9C78, "zlib")]
+)
+def test_a_header_length_that_looks_like_magic_bytes_still_loads(
+    tmp_path, small_file, scans, low_bytes, looks_like
+):
+    # A container opens with its header's length (8 bytes, little endian):
+    # some lengths begin with a pickle's or zlib's magic bytes. Pad the
+    # metadata until the length is one of them; the model must still load.
+    _, data, clf = small_file
+    path = tmp_path / "padded.safetensors"
+    n0 = int.from_bytes(data[:8], "little")
+    delta = (low_bytes - n0) % 65536
+    for pad in range(max(delta - 16, 0), delta + 16):
+        save_model(clf, path, metadata={"rows": 60, "pad": "a" * pad})
+        head = path.read_bytes()[:8]
+        if int.from_bytes(head, "little") % 65536 == low_bytes:
+            break
+    else:
+        pytest.fail(f"no padding gives a header length like {looks_like}")
+    assert head[:2] == low_bytes.to_bytes(2, "little")
+    _assert_same_predictions(clf, load_model(path), scans[0])
+
+
 def test_safetensors_of_another_tool(tmp_path):
     path = tmp_path / "weights.safetensors"
     safetensors.numpy.save_file({"w": np.ones(3)}, path, metadata={"a": "b"})
