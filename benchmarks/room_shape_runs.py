@@ -9,16 +9,25 @@ shipped recipe's only labelled maps; each room labelled by its nodes'
 majority, in each label space) gives each test room class probabilities q;
 the room's pooled distribution becomes ``softmax(k * mean log p + beta *
 log(q / pi))``, pi the classes' shares among the training rooms, before the
-vote (w = 0.5, two looks) and the doorway rule. ``--with-prior`` drops the
+vote (weight w, k looks: 0.5 and 2, the default's, unless ``--weights`` and
+``--evidence`` ask for others) and the doorway rule. ``--with-prior`` drops the
 division by pi (the ablation: the rooms' class frequencies counted twice).
 It prints the protocol means, class-2 recall, the expected calibration
-error and each protocol's three worst maps for every ``beta``.
+error and each protocol's three worst maps for every ``beta``, ``w`` and
+``k``.
 
 Run: ``python benchmarks/room_shape_runs.py RUN.json[:EST] [--betas 0 0.5 1 2]
-[--with-prior] [--no-doorways] [--log-linear] [--room-degree]``
+[--weights 0.5] [--evidence 2] [--room-weight nodes|rooms] [--with-prior]
+[--no-doorways] [--log-linear] [--room-degree] [--json OUT.json]``
+
+``--room-weight``: what each training room counts for in the shape
+classifier, its labelled nodes (the package's ``room_shape_weight``
+default) or one (the recipe of before).
 """
 
 import argparse
+import itertools
+import json
 from pathlib import Path
 
 import numpy as np
@@ -77,6 +86,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", help="RUN.json[:ESTIMATOR]")
     parser.add_argument("--betas", type=float, nargs="+", default=[0, 0.5, 1, 2])
+    parser.add_argument("--weights", type=float, nargs="+", default=[0.5])
+    parser.add_argument("--evidence", type=float, nargs="+", default=[2.0])
     parser.add_argument(
         "--with-prior",
         action="store_true",
@@ -98,6 +109,17 @@ def main(argv=None):
         help="add each room's number of neighbouring rooms (over GVG edges) "
         "to its shape features (a measurement, not the package's)",
     )
+    parser.add_argument(
+        "--room-weight",
+        choices=["nodes", "rooms"],
+        default="nodes",
+        help="what a training room counts for in the shape classifier: its "
+        "labelled nodes (the package's default), or one (the recipe of before; "
+        "room_shape_weight of the fuser)",
+    )
+    parser.add_argument(
+        "--json", type=Path, default=None, help="write every re-scored run here"
+    )
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
     args = parser.parse_args(argv)
     maps = load_real_maps(args.data_dir)
@@ -117,6 +139,7 @@ def main(argv=None):
             rooms[labelled],
             np.searchsorted(classes, labels[labelled]),
             classes.size,
+            weight=args.room_weight,
         )
         if args.with_prior:
             prior = np.ones(classes.size)
@@ -125,7 +148,7 @@ def main(argv=None):
 
     reliability = {"predictions": {}, "confidences": {}}
 
-    def relabel(protocol, row, stored, beta):
+    def relabel(protocol, row, stored, beta, weight, evidence, name):
         rooms, door_rooms, shapes = per_map[row["map"]]
         classes = np.asarray(stored["classes"])
         proba = np.asarray(stored["proba"], dtype=np.float64)
@@ -136,29 +159,49 @@ def main(argv=None):
         )
         if args.log_linear:
             # The measurement of a geometric mix: p^(1-w) room^w, normalised.
-            pooled = room_vote(proba, rooms, weight=1.0, room_log_likelihood=extra)
+            pooled = room_vote(
+                proba, rooms, weight=1.0, evidence=evidence, room_log_likelihood=extra
+            )
             mixed = np.sqrt(np.clip(proba, 1e-6, 1) * pooled)
             out = np.where(
                 rooms[:, None] >= 0, mixed / mixed.sum(axis=1, keepdims=True), proba
             )
         else:
-            out = room_vote(proba, rooms, weight=0.5, room_log_likelihood=extra)
+            out = room_vote(
+                proba,
+                rooms,
+                weight=weight,
+                evidence=evidence,
+                room_log_likelihood=extra,
+            )
         if 4 in classes and not args.no_doorways:
             out = doorway_rule(
                 out, rooms, door_rooms, doorway=int(np.flatnonzero(classes == 4)[0])
             )
         labels = classes[out.argmax(axis=1)]
-        key = probability_key(protocol, row, f"beta {beta}")
+        key = probability_key(protocol, row, name)
         reliability["predictions"][key] = labels
         reliability["confidences"][key] = out.max(axis=1)
         return labels
 
     print(f"{path} ({estimator}): " + summary_line(run, estimator))
-    for beta in args.betas:
+    rescored = {}
+    for beta, weight, evidence in itertools.product(
+        args.betas, args.weights, args.evidence
+    ):
         name = f"beta {beta}"
+        if args.weights != [0.5] or args.evidence != [2.0]:
+            name += f" w {weight} k {evidence}"
         scored = rescore_run(
-            run, estimator, maps, lambda p, r, s, b=beta: relabel(p, r, s, b), name
+            run,
+            estimator,
+            maps,
+            lambda p, r, s, b=beta, w=weight, k=evidence, n=name: relabel(
+                p, r, s, b, w, k, n
+            ),
+            name,
         )
+        rescored[name] = scored
         ece = 100 * calibration_summary(reliability, name, maps)["ece"]
         print(
             f"{name}: class-2 recall {100 * class_recall(scored, 2):.1f}, "
@@ -171,6 +214,9 @@ def main(argv=None):
                 protocol["name"],
                 ", ".join(f"{r['map']} {100 * r['accuracy']:.1f}" for r in worst),
             )
+
+    if args.json is not None:
+        args.json.write_text(json.dumps(rescored))
 
 
 if __name__ == "__main__":
