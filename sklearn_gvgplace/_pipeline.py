@@ -23,7 +23,8 @@ def make_gvg_pipeline(
     use_completeness=None,
     room_vote=0.5,
     room_door_width=0.9,
-    room_shape=1.0,
+    room_shape=0.5,
+    room_shape_weight="nodes",
     doorway_class=4,
     n_seeds=1,
     random_state=None,
@@ -108,11 +109,17 @@ def make_gvg_pipeline(
         Passages narrower than this (metres) separate rooms
         (``room_door_width`` of the transformer; unused when ``room_vote=0``
         and ``doorway_class=None``).
-    room_shape : float, default=1.0
+    room_shape : float, default=0.5
         ``room_shape`` of the fuser: ``fit`` also trains a classifier of the
         rooms' shapes (area, width, elongation, ...) on the labelled maps'
-        rooms, and the vote counts what a room's shape says as one more
-        look at it. 0 switches it off (it acts through the vote).
+        rooms, and the vote counts what a room's shape says as half a look
+        at it (1: one look, the recipe of before). 0 switches it off (it
+        acts through the vote).
+    room_shape_weight : {"nodes", "rooms"}, default="nodes"
+        ``room_shape_weight`` of the fuser: each training room counts for
+        its labelled nodes when the classifier of the rooms' shapes is
+        fitted (``"rooms"``: one each, the recipe of before, which let the
+        slivers between furniture outweigh the whole rooms).
     doorway_class : int, str or None, default=4
         ``doorway_class`` of the fuser: when the training labels have this
         class, a node in a narrow passage where rooms of different labels
@@ -224,6 +231,7 @@ def make_gvg_pipeline(
                     fusion=fusion,
                     room_vote=room_vote,
                     room_shape=room_shape if room_vote > 0 else 0.0,
+                    room_shape_weight=room_shape_weight,
                     doorway_class=doorway_class,
                     use_completeness=(
                         fusion == "confidence_tree"

@@ -107,6 +107,13 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         nodes' probabilities already carry, are not counted twice). 1 counts
         the shape as one more look at the room. It acts through the vote
         (``room_vote > 0``); 0 (the paper) neither fits nor uses it.
+    room_shape_weight : {"nodes", "rooms"}, default="nodes"
+        What each training room counts for when the classifier of the
+        rooms' shapes is fitted, and in its prior ``pi``: its number of
+        labelled rows (``"nodes"``), or one (``"rooms"``). A furnished map's
+        segmentation also makes slivers of a few nodes between the
+        furniture; counted by their nodes they no longer outweigh the whole
+        rooms, whose nodes the vote labels. Unused when ``room_shape=0``.
     doorway_class : int or str, default=None
         The label of doorways, for the doorway rule
         (:func:`~sklearn_gvgplace.fusion.doorway_rule`): after the fusion
@@ -134,8 +141,8 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         instance in maps without a grid): the vote then goes on without
         the shapes.
     room_shape_prior_ : ndarray of shape (n_classes,) or None
-        Share of each class among its training rooms (``room_shape > 0``
-        only).
+        Share of each class among its training rooms, counted as
+        ``room_shape_weight`` says (``room_shape > 0`` only).
     n_layers_ : int
         Number of layers of the training data.
     n_features_in_ : int
@@ -166,6 +173,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         "room_vote": [Interval(Real, 0, 1, closed="both")],
         "room_evidence": [Interval(Real, 0, None, closed="left")],
         "room_shape": [Interval(Real, 0, None, closed="left")],
+        "room_shape_weight": [StrOptions({"nodes", "rooms"})],
         "doorway_class": [Integral, str, None],
         "doorway_confidence": [Interval(Real, 0.5, 1, closed="right")],
     }
@@ -179,6 +187,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         room_vote=0.0,
         room_evidence=2.0,
         room_shape=0.0,
+        room_shape_weight="nodes",
         doorway_class=None,
         doorway_confidence=0.6,
     ):
@@ -190,6 +199,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         self.doorway_class = doorway_class
         self.doorway_confidence = doorway_confidence
         self.room_shape = room_shape
+        self.room_shape_weight = room_shape_weight
 
     # ------------------------------------------------------------------ input
     def _layers(self, X, *, reset, y=None):
@@ -324,6 +334,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
             rooms[labelled],
             np.searchsorted(self.classes_, y[labelled]),
             self.classes_.size,
+            weight=self.room_shape_weight,
         )
         if self.room_shape_classifier_ is None:
             # Maps without grids, or one class of room: the vote goes on

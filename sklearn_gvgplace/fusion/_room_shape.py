@@ -8,7 +8,7 @@ __all__ = []
 _PROBA_FLOOR = 1e-6
 
 
-def fit_room_shape_classifier(shapes, rooms, codes, n_classes):
+def fit_room_shape_classifier(shapes, rooms, codes, n_classes, *, weight="rooms"):
     """Fit the classifier of the rooms' shapes on the rooms of labelled rows.
 
     Each room that holds labelled rows takes their majority class (ties: the
@@ -23,13 +23,19 @@ def fit_room_shape_classifier(shapes, rooms, codes, n_classes):
     codes : ndarray of shape (n_rows,)
         Class of each labelled row, as an index into the classes.
     n_classes : int
+    weight : {"rooms", "nodes"}, default="rooms"
+        What each training room counts for: one (``"rooms"``), or its
+        number of labelled rows (``"nodes"``), so that a large room outweighs
+        the slivers a furnished map's segmentation also makes; the prior is
+        counted the same way.
 
     Returns
     -------
     classifier : Pipeline or None
         None when the rooms hold fewer than two classes.
     prior : ndarray of shape (n_classes,) or None
-        Share of each class among the training rooms.
+        Share of each class among the training rooms (each counted as
+        ``weight`` says).
     n_room_classes : int
         Classes among the training rooms.
     """
@@ -45,10 +51,17 @@ def fit_room_shape_classifier(shapes, rooms, codes, n_classes):
     n_room_classes = np.unique(room_label).size
     if n_room_classes < 2:
         return None, None, n_room_classes
+    if weight == "nodes":
+        room_weight = counts.sum(axis=1)
+    elif weight == "rooms":
+        room_weight = np.ones(ids.size)
+    else:
+        raise ValueError(f"weight must be 'rooms' or 'nodes', got {weight!r}.")
     classifier = make_pipeline(StandardScaler(), LogisticRegression(max_iter=1000)).fit(
-        shapes[ids], room_label
+        shapes[ids], room_label, logisticregression__sample_weight=room_weight
     )
-    prior = np.bincount(room_label, minlength=n_classes) / float(ids.size)
+    prior = np.bincount(room_label, weights=room_weight, minlength=n_classes)
+    prior /= room_weight.sum()
     return classifier, prior, n_room_classes
 
 

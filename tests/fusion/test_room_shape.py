@@ -79,24 +79,32 @@ def test_room_evidence_of_the_wrong_shape_is_named():
         )
 
 
-def test_the_fuser_learns_the_rooms_shapes_and_adds_them_to_the_vote(buildings):
+@pytest.mark.parametrize("weight", ["nodes", "rooms"])
+def test_the_fuser_learns_the_rooms_shapes_and_adds_them_to_the_vote(buildings, weight):
     X = NodeTable.from_graphs(buildings)
     y = X.labels.copy()
     y[X.map_ids == 1] = -1  # the second map unlabelled: its rooms do not train
-    on = pipeline(1.0).fit(X, y)
+    on = pipeline(1.0).set_params(fuse__room_shape_weight=weight).fit(X, y)
     fuser = on[-1]
     layered = on[0].transform(X)
     rooms, shapes = layered.rooms, layered.room_shapes
     # The reference: each room of the labelled rows labelled by their
-    # majority, a standardised logistic regression on its shape.
+    # majority, a standardised logistic regression on its shape, each room
+    # weighted by its labelled rows ("nodes") or equally ("rooms").
     train = (y != -1) & (rooms >= 0)
     ids = np.unique(rooms[train])
     codes = np.searchsorted(fuser.classes_, y)
     label = np.array([np.bincount(codes[train & (rooms == r)]).argmax() for r in ids])
+    size = np.array([np.sum(train & (rooms == r)) for r in ids], dtype=float)
+    room_weight = size if weight == "nodes" else np.ones(ids.size)
     ref = make_pipeline(StandardScaler(), LogisticRegression(max_iter=1000))
-    ref.fit(shapes[ids], label)
-    prior = np.bincount(label, minlength=fuser.classes_.size) / label.size
+    ref.fit(shapes[ids], label, logisticregression__sample_weight=room_weight)
+    prior = np.bincount(label, weights=room_weight, minlength=fuser.classes_.size)
+    prior /= room_weight.sum()
     np.testing.assert_allclose(fuser.room_shape_prior_, prior)
+    np.testing.assert_allclose(
+        fuser.room_shape_classifier_.predict_proba(shapes), ref.predict_proba(shapes)
+    )
     ratio = np.zeros((shapes.shape[0], fuser.classes_.size))
     ratio[:, ref.classes_] = np.log(np.clip(ref.predict_proba(shapes), 1e-6, 1))
     ratio[:, ref.classes_] -= np.log(prior[ref.classes_])
@@ -155,7 +163,36 @@ def test_the_shape_classifier_survives_saving(buildings, tmp_path):
     np.testing.assert_allclose(loaded.predict_proba(X), fitted.predict_proba(X))
 
 
-def test_the_default_pipeline_counts_the_shape_as_one_look():
+def test_the_default_pipeline_counts_the_shape_as_half_a_look():
     params = make_gvg_pipeline().get_params()
-    assert params["fuse__room_shape"] == 1.0
+    assert params["fuse__room_shape"] == 0.5
+    assert params["fuse__room_shape_weight"] == "nodes"
     assert make_gvg_pipeline(room_vote=0).get_params()["fuse__room_shape"] == 0.0
+
+
+def test_counting_rooms_by_their_nodes_lets_the_big_rooms_decide():
+    from sklearn_gvgplace.fusion._room_shape import fit_room_shape_classifier
+
+    # Nine one-node slivers of class 0 and one room of 30 nodes of class 1,
+    # all of one shape: counted by rooms class 0 dominates, counted by nodes
+    # class 1 does, in the prior and in the classifier alike (which can only
+    # learn the classes' shares here).
+    shapes = np.ones((10, 2))
+    rooms = np.concatenate([np.arange(9), np.full(30, 9)])
+    codes = np.concatenate([np.zeros(9, int), np.ones(30, int)])
+    by_rooms, prior_rooms, _ = fit_room_shape_classifier(
+        shapes, rooms, codes, 2, weight="rooms"
+    )
+    by_nodes, prior_nodes, _ = fit_room_shape_classifier(
+        shapes, rooms, codes, 2, weight="nodes"
+    )
+    np.testing.assert_allclose(prior_rooms, [0.9, 0.1])
+    np.testing.assert_allclose(prior_nodes, [9 / 39, 30 / 39])
+    np.testing.assert_allclose(
+        by_nodes.predict_proba(shapes), [prior_nodes] * 10, atol=1e-4
+    )
+    np.testing.assert_allclose(
+        by_rooms.predict_proba(shapes), [prior_rooms] * 10, atol=1e-4
+    )
+    with pytest.raises(ValueError, match="weight must be 'rooms' or 'nodes'"):
+        fit_room_shape_classifier(shapes, rooms, codes, 2, weight="cells")

@@ -44,6 +44,8 @@ def test_pretrained_report_describes_the_training_data():
     # The shipped model is the default recipe: the room vote, light furniture.
     assert report["parameters"]["fuse__room_vote"] == "0.5"
     assert report["parameters"]["gvg__room_door_width"] == "0.9"
+    assert report["parameters"]["fuse__room_shape"] == "0.5"
+    assert report["parameters"]["fuse__room_shape_weight"] == "'nodes'"
     assert report["synthetic"]["furniture_range"] == "(0.1, 1.0)"
     assert report["synthetic"]["corridor_width_range"] == "(1.0, 2.0)"
     # The recipe's protocol scores ship with it, each beside its majority rate.
