@@ -36,7 +36,7 @@ COLUMNS = {name: i for i, name in enumerate(ROOM_SHAPE_FEATURES)}
 def room_rows(run, estimator, maps, min_nodes, protocols=None):
     """One dict per room of the COLD test maps of ``run`` (of ``protocols``
     only, unless None)."""
-    rows = []
+    rows, segmented = [], {}
     for protocol in run["protocols"]:
         if protocols is not None and protocol["name"] not in protocols:
             continue
@@ -49,7 +49,10 @@ def room_rows(run, estimator, maps, min_nodes, protocols=None):
             classes = np.asarray(stored["classes"])
             proba = np.asarray(stored["proba"], dtype=np.float64)
             graph = maps[row["map"]]
-            rooms, _, shapes = regions([graph])
+            # A map tested by two protocols is segmented once.
+            if row["map"] not in segmented:
+                segmented[row["map"]] = regions([graph])
+            rooms, _, shapes = segmented[row["map"]]
             labels = np.asarray(graph.labels)
             for room in np.unique(rooms[rooms >= 0]):
                 nodes = (rooms == room) & (labels >= 0)

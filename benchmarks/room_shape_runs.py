@@ -144,6 +144,14 @@ def main(argv=None):
         if args.with_prior:
             prior = np.ones(classes.size)
         models[space] = (classes, classifier, prior)
+        # How much of the training is slivers (the case for room_shape_weight).
+        sizes = np.unique(rooms[labelled & (rooms >= 0)], return_counts=True)[1]
+        small = sizes <= 5
+        print(
+            f"training rooms ({space}): {sizes.size}, {100 * small.mean():.0f} % of "
+            f"them of <= 5 labelled nodes, holding "
+            f"{100 * sizes[small].sum() / sizes.sum():.1f} % of the nodes"
+        )
     per_map = {name: regions([g], args.room_degree) for name, g in maps.items()}
 
     reliability = {"predictions": {}, "confidences": {}}
