@@ -22,7 +22,7 @@ pools at one thread. ``--ray`` adds Ray with 2 CPUs.
 
 Run: ``PYTHONPATH=. python benchmarks/bench_distributed.py [--repeat 2] [--ray]
 [--scale 1.0] [--grid layers|equal] [--search-scale 0.3] [--refit]
-[--dask-malloc-trim]``
+[--dask-malloc-trim] [--dask-no-profile]``
 (the workers import the package from the environment or from PYTHONPATH).
 """
 
@@ -191,11 +191,17 @@ def _malloc_trim():
     return os.environ.get("MALLOC_TRIM_THRESHOLD_")
 
 
+def _profiling():
+    import dask
+
+    return dask.config.get("distributed.worker.profile.enabled")
+
+
 def _workers_cpu(client):
     return sum(client.run(_cpu_seconds).values())
 
 
-def dask_cluster(n_workers, dask_malloc_trim=False):
+def dask_cluster(n_workers, dask_malloc_trim=False, profile=True):
     import dask
     from distributed import Client, LocalCluster
 
@@ -203,6 +209,8 @@ def dask_cluster(n_workers, dask_malloc_trim=False):
     if dask_malloc_trim:
         # Leave dask's own default in place, for comparison.
         del config["distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"]
+    if not profile:
+        config["distributed.worker.profile.enabled"] = False
     with dask.config.set(config):
         cluster = LocalCluster(
             n_workers=n_workers,
@@ -213,9 +221,10 @@ def dask_cluster(n_workers, dask_malloc_trim=False):
     client = Client(cluster)
     threads = {str(c) for c in client.run(_thread_counts).values()}
     trim = set(client.run(_malloc_trim).values())
+    profiling = set(client.run(_profiling).values())
     print(
         f"{n_workers} worker(s), threads per worker: {threads}, "
-        f"MALLOC_TRIM_THRESHOLD_: {trim}"
+        f"MALLOC_TRIM_THRESHOLD_: {trim}, statistical profiler on: {profiling}"
     )
     return cluster, client
 
@@ -279,6 +288,13 @@ def main():
         "instead of dask_worker_config()'s none",
     )
     parser.add_argument(
+        "--dask-no-profile",
+        action="store_true",
+        help="start the workers without dask's statistical profiler "
+        "(distributed.worker.profile.enabled: False), which samples the "
+        "worker's stack every 10 ms",
+    )
+    parser.add_argument(
         "--search-scale",
         type=float,
         default=0.3,
@@ -312,7 +328,9 @@ def main():
         cpu = time.process_time
         one = run("sequential", args.repeat, args.n_buildings, X, cpu, args.scale)
 
-    cluster, client = dask_cluster(2, args.dask_malloc_trim)
+    cluster, client = dask_cluster(
+        2, args.dask_malloc_trim, profile=not args.dask_no_profile
+    )
     try:
         client.run(warm_up)
         # CPU seconds of the worker processes: how many cores they got.

@@ -7,7 +7,8 @@ of a stored protocol run into rooms as the default pipeline does
 (:func:`~sklearn_gvgplace.gvg.segment_rooms`, doors of 0.9 m), and prints
 for each room of at least ``--min-nodes`` labelled nodes its nodes' majority
 class, its shape (area, width, elongation, largest clearance:
-:func:`~sklearn_gvgplace.gvg.room_shapes`) and the run's mean class
+:func:`~sklearn_gvgplace.gvg.room_shapes`), the mean scan range of its
+nodes (``room_shape_runs.room_scan_range``) and the run's mean class
 probabilities over its nodes; then, per building and class, the range of
 each. Give it a run made with ``--params '{"fuse__room_vote": 0,
 "fuse__doorway_class": null}'`` to read the networks' own output, before the
@@ -51,7 +52,7 @@ def room_rows(run, estimator, maps, min_nodes, protocols=None):
             graph = maps[row["map"]]
             # A map tested by two protocols is segmented once.
             if row["map"] not in segmented:
-                segmented[row["map"]] = regions([graph])
+                segmented[row["map"]] = regions([graph], with_scan=True)
             rooms, _, shapes = segmented[row["map"]]
             labels = np.asarray(graph.labels)
             for room in np.unique(rooms[rooms >= 0]):
@@ -70,6 +71,8 @@ def room_rows(run, estimator, maps, min_nodes, protocols=None):
                         "width": float(np.exp(shape[COLUMNS["log_width"]])),
                         "elongation": float(np.exp(shape[COLUMNS["log_elongation"]])),
                         "clearance": float(shape[COLUMNS["max_clearance"]]),
+                        # regions(with_scan=True) appends the log mean range.
+                        "scan": float(np.exp(shape[len(ROOM_SHAPE_FEATURES)])),
                         "proba": dict(zip(classes.tolist(), proba[nodes].mean(axis=0))),
                     }
                 )
@@ -91,7 +94,8 @@ def main(argv=None):
     print(f"{path} ({estimator}): rooms of >= {args.min_nodes} labelled nodes")
     print(
         f"{'protocol':14s} {'map':18s} {'nodes':>5s} {'class':>5s} "
-        f"{'area m2':>8s} {'width':>6s} {'elong':>6s} {'clear':>6s}   p(1)  p(2)  p(3)"
+        f"{'area m2':>8s} {'width':>6s} {'elong':>6s} {'clear':>6s} {'scan':>5s}"
+        "   p(1)  p(2)  p(3)"
     )
     for r in sorted(
         rows, key=lambda r: (r["protocol"], r["label"], r["building"], r["area"])
@@ -100,17 +104,22 @@ def main(argv=None):
         print(
             f"{r['protocol']:14s} {r['map']:18s} {r['nodes']:5d} {r['label']:5d} "
             f"{r['area']:8.1f} {r['width']:6.2f} {r['elongation']:6.2f} "
-            f"{r['clearance']:6.2f}   {p}"
+            f"{r['clearance']:6.2f} {r['scan']:5.2f}   {p}"
         )
-    print("\nper protocol, building and class: rooms, nodes, area m2, p(2)")
+    print(
+        "\nper protocol, building and class: rooms, nodes, area m2, p(2), "
+        "mean scan range m (median over the rooms)"
+    )
     for key in sorted({(r["protocol"], r["building"], r["label"]) for r in rows}):
         sel = [r for r in rows if (r["protocol"], r["building"], r["label"]) == key]
         area = [r["area"] for r in sel]
         p2 = [r["proba"].get(2, 0.0) for r in sel]
+        scan = [r["scan"] for r in sel]
         print(
             f"  {key[0]:14s} {key[1]:12s} class {key[2]}: {len(sel):2d} rooms, "
             f"{sum(r['nodes'] for r in sel):4d} nodes, area {min(area):5.1f}-"
-            f"{max(area):5.1f}, p(2) {min(p2):.2f}-{max(p2):.2f}"
+            f"{max(area):5.1f}, p(2) {min(p2):.2f}-{max(p2):.2f}, scan "
+            f"{min(scan):.2f}-{max(scan):.2f} ({np.median(scan):.2f})"
         )
 
 

@@ -18,7 +18,8 @@ error and each protocol's three worst maps for every ``beta``, ``w`` and
 
 Run: ``python benchmarks/room_shape_runs.py RUN.json[:EST] [--betas 0 0.5 1 2]
 [--weights 0.5] [--evidence 2] [--room-weight nodes|rooms] [--with-prior]
-[--no-doorways] [--log-linear] [--room-degree] [--json OUT.json]``
+[--no-doorways] [--log-linear] [--room-degree] [--room-scan]
+[--shape-model logistic|poly2|hgb] [--json OUT.json]``
 
 ``--room-weight``: what each training room counts for in the shape
 classifier, its labelled nodes (the package's ``room_shape_weight``
@@ -68,10 +69,24 @@ def room_degree(graphs, rooms, n_rooms):
     return np.log1p(np.bincount(pairs.ravel(), minlength=n_rooms))
 
 
-def regions(graphs, with_degree=False):
+def room_scan_range(graphs, rooms, n_rooms, max_range=30.0):
+    """log of the mean range of the scans of each room's nodes (no return
+    and beams past ``max_range`` counted as ``max_range``, as the
+    hand-engineered features count them); 0 for a room without nodes."""
+    scans = np.concatenate([np.asarray(g.scans, dtype=np.float64) for g in graphs])
+    node_mean = np.where(np.isfinite(scans), scans, max_range).clip(0, max_range)
+    node_mean = node_mean.mean(axis=1)
+    inside = rooms >= 0
+    total = np.bincount(rooms[inside], weights=node_mean[inside], minlength=n_rooms)
+    count = np.bincount(rooms[inside], minlength=n_rooms)
+    return np.log(np.where(count > 0, total / np.maximum(count, 1), 1.0))
+
+
+def regions(graphs, with_degree=False, with_scan=False):
     """Rooms, doorway candidates and room shapes of maps, as the default
     pipeline's transformer computes them (one layer: nothing else is read);
-    ``with_degree`` adds :func:`room_degree` as a seventh shape feature."""
+    ``with_degree`` adds :func:`room_degree` and ``with_scan``
+    :func:`room_scan_range` as further shape features."""
     layered = MultiLayerGVGTransformer(n_layers=1, room_door_width=0.9).fit_transform(
         NodeTable.from_graphs(graphs)
     )
@@ -79,7 +94,34 @@ def regions(graphs, with_degree=False):
     if with_degree:
         degree = room_degree(graphs, rooms, shapes.shape[0])
         shapes = np.column_stack([shapes, degree])
+    if with_scan:
+        scan = room_scan_range(graphs, rooms, shapes.shape[0])
+        shapes = np.column_stack([shapes, scan])
     return rooms, layered.door_rooms, shapes
+
+
+def shape_model(name):
+    """The classifier of the rooms' shapes a ``--shape-model`` names (None:
+    the package's standardised logistic regression)."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import PolynomialFeatures, StandardScaler
+
+    if name == "logistic":
+        return None
+    if name == "poly2":
+        return make_pipeline(
+            StandardScaler(),
+            PolynomialFeatures(2, include_bias=False),
+            StandardScaler(),
+            LogisticRegression(max_iter=5000),
+        )
+    if name == "hgb":
+        return HistGradientBoostingClassifier(
+            max_depth=3, learning_rate=0.1, max_iter=100, random_state=0
+        )
+    raise ValueError(name)
 
 
 def main(argv=None):
@@ -110,6 +152,20 @@ def main(argv=None):
         "to its shape features (a measurement, not the package's)",
     )
     parser.add_argument(
+        "--room-scan",
+        action="store_true",
+        help="add the log of the mean scan range of each room's nodes to its "
+        "shape features (a measurement, not the package's)",
+    )
+    parser.add_argument(
+        "--shape-model",
+        choices=["logistic", "poly2", "hgb"],
+        default="logistic",
+        help="the classifier of the rooms' shapes: the package's standardised "
+        "logistic regression, the same on the features' products and squares, "
+        "or gradient-boosted trees of depth 3 (measurements, not the package's)",
+    )
+    parser.add_argument(
         "--room-weight",
         choices=["nodes", "rooms"],
         default="nodes",
@@ -130,7 +186,7 @@ def main(argv=None):
     models = {}
     for space, names in LABEL_SPACES.items():
         graphs = [to_label_space(g, space) for g in synthetic]
-        rooms, _, shapes = regions(graphs, args.room_degree)
+        rooms, _, shapes = regions(graphs, args.room_degree, args.room_scan)
         labels = np.concatenate([np.asarray(g.labels) for g in graphs])
         labelled = labeled_mask(labels)
         classes = np.array(sorted(names))
@@ -140,6 +196,7 @@ def main(argv=None):
             np.searchsorted(classes, labels[labelled]),
             classes.size,
             weight=args.room_weight,
+            estimator=shape_model(args.shape_model),
         )
         if args.with_prior:
             prior = np.ones(classes.size)
@@ -152,7 +209,9 @@ def main(argv=None):
             f"them of <= 5 labelled nodes, holding "
             f"{100 * sizes[small].sum() / sizes.sum():.1f} % of the nodes"
         )
-    per_map = {name: regions([g], args.room_degree) for name, g in maps.items()}
+    per_map = {
+        name: regions([g], args.room_degree, args.room_scan) for name, g in maps.items()
+    }
 
     reliability = {"predictions": {}, "confidences": {}}
 

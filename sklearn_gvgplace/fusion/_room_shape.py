@@ -8,7 +8,9 @@ __all__ = []
 _PROBA_FLOOR = 1e-6
 
 
-def fit_room_shape_classifier(shapes, rooms, codes, n_classes, *, weight="rooms"):
+def fit_room_shape_classifier(
+    shapes, rooms, codes, n_classes, *, weight="rooms", estimator=None
+):
     """Fit the classifier of the rooms' shapes on the rooms of labelled rows.
 
     Each room that holds labelled rows takes their majority class (ties: the
@@ -28,6 +30,11 @@ def fit_room_shape_classifier(shapes, rooms, codes, n_classes, *, weight="rooms"
         number of labelled rows (``"nodes"``), so that a large room outweighs
         the slivers a furnished map's segmentation also makes; the prior is
         counted the same way.
+    estimator : classifier, default=None
+        A scikit-learn classifier (or pipeline) whose ``fit`` takes
+        ``sample_weight`` (a pipeline's: ``<last step>__sample_weight``);
+        None means the standardised logistic regression. Benchmarks use it
+        to measure other models of the shapes.
 
     Returns
     -------
@@ -39,8 +46,9 @@ def fit_room_shape_classifier(shapes, rooms, codes, n_classes, *, weight="rooms"
     n_room_classes : int
         Classes among the training rooms.
     """
+    from sklearn.base import clone
     from sklearn.linear_model import LogisticRegression
-    from sklearn.pipeline import make_pipeline
+    from sklearn.pipeline import Pipeline, make_pipeline
     from sklearn.preprocessing import StandardScaler
 
     inside = rooms >= 0
@@ -57,9 +65,13 @@ def fit_room_shape_classifier(shapes, rooms, codes, n_classes, *, weight="rooms"
         room_weight = np.ones(ids.size)
     else:
         raise ValueError(f"weight must be 'rooms' or 'nodes', got {weight!r}.")
-    classifier = make_pipeline(StandardScaler(), LogisticRegression(max_iter=1000)).fit(
-        shapes[ids], room_label, logisticregression__sample_weight=room_weight
-    )
+    if estimator is None:
+        estimator = make_pipeline(StandardScaler(), LogisticRegression(max_iter=1000))
+    classifier = clone(estimator)
+    key = "sample_weight"
+    if isinstance(classifier, Pipeline):
+        key = f"{classifier.steps[-1][0]}__sample_weight"
+    classifier.fit(shapes[ids], room_label, **{key: room_weight})
     prior = np.bincount(room_label, weights=room_weight, minlength=n_classes)
     prior /= room_weight.sum()
     return classifier, prior, n_room_classes

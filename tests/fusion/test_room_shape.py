@@ -196,3 +196,26 @@ def test_counting_rooms_by_their_nodes_lets_the_big_rooms_decide():
     )
     with pytest.raises(ValueError, match="weight must be 'rooms' or 'nodes'"):
         fit_room_shape_classifier(shapes, rooms, codes, 2, weight="cells")
+
+
+@pytest.mark.parametrize("as_pipeline", [False, True])
+def test_another_shape_model_gets_the_rooms_weights(as_pipeline):
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.pipeline import make_pipeline
+
+    from sklearn_gvgplace.fusion._room_shape import fit_room_shape_classifier
+
+    # The slivers of the test above: weighted by nodes, any model that sees
+    # the weights learns class 1's share, whether it is bare or the last
+    # step of a pipeline; the estimator passed in stays unfitted.
+    shapes = np.ones((10, 2))
+    rooms = np.concatenate([np.arange(9), np.full(30, 9)])
+    codes = np.concatenate([np.zeros(9, int), np.ones(30, int)])
+    model = LogisticRegression()
+    if as_pipeline:
+        model = make_pipeline(model)
+    fitted, prior, _ = fit_room_shape_classifier(
+        shapes, rooms, codes, 2, weight="nodes", estimator=model
+    )
+    assert fitted is not model and not hasattr(model, "classes_")
+    np.testing.assert_allclose(fitted.predict_proba(shapes), [prior] * 10, atol=1e-3)
