@@ -19,7 +19,7 @@ error and each protocol's three worst maps for every ``beta``, ``w`` and
 Run: ``python benchmarks/room_shape_runs.py RUN.json[:EST] [--betas 0 0.5 1 2]
 [--weights 0.5] [--evidence 2] [--room-weight nodes|rooms] [--with-prior]
 [--no-doorways] [--log-linear] [--room-degree] [--room-scan]
-[--shape-model logistic|poly2|hgb] [--json OUT.json]``
+[--shape-model logistic|poly2|hgb] [--rooms-of MAP ...] [--json OUT.json]``
 
 ``--room-weight``: what each training room counts for in the shape
 classifier, its labelled nodes (the package's ``room_shape_weight``
@@ -100,6 +100,37 @@ def regions(graphs, with_degree=False, with_scan=False):
     return rooms, layered.door_rooms, shapes
 
 
+def print_rooms(title, truth, rooms, shapes, q, proba, classes, labels, least=3):
+    """The rooms of a test map with ``least`` wrong nodes or more: their
+    nodes' classes, the networks' and the final labels, shape and q."""
+    truth = np.asarray(truth)
+    known = truth >= 0
+    wrong = known & (labels != truth)
+    print(f"  rooms of {title}: {int(wrong.sum())} of {int(known.sum())} nodes wrong")
+    count = [lambda v, c=c: int((v == c).sum()) for c in classes]
+    for room in np.unique(rooms[wrong]):
+        sel = known & (rooms == room)
+        if (wrong & sel).sum() < least:
+            continue
+        nets = classes[proba[sel].argmax(axis=1)]
+        cells = [
+            "/".join(str(f(v)) for f in count) for v in (truth[sel], nets, labels[sel])
+        ]
+        shape = (
+            ""
+            if room < 0
+            else f"area {np.exp(shapes[room, 0]):5.1f} m2, max clearance "
+            f"{shapes[room, 1]:.2f} m, elongation {np.exp(shapes[room, 3]):.2f}, "
+            f"q {np.round(q[room], 2).tolist()}"
+        )
+        n_wrong = int((wrong & sel).sum())
+        print(
+            f"    room {room:4d}: {int(sel.sum()):3d} nodes, {n_wrong:3d} "
+            f"wrong; per class {classes.tolist()}: truth {cells[0]}, networks "
+            f"{cells[1]}, labels {cells[2]}; {shape}"
+        )
+
+
 def shape_model(name):
     """The classifier of the rooms' shapes a ``--shape-model`` names (None:
     the package's standardised logistic regression)."""
@@ -164,6 +195,13 @@ def main(argv=None):
         help="the classifier of the rooms' shapes: the package's standardised "
         "logistic regression, the same on the features' products and squares, "
         "or gradient-boosted trees of depth 3 (measurements, not the package's)",
+    )
+    parser.add_argument(
+        "--rooms-of",
+        nargs="+",
+        default=[],
+        metavar="MAP",
+        help="print these test maps room by room (rooms with 3 wrong nodes or more)",
     )
     parser.add_argument(
         "--room-weight",
@@ -246,6 +284,17 @@ def main(argv=None):
                 out, rooms, door_rooms, doorway=int(np.flatnonzero(classes == 4)[0])
             )
         labels = classes[out.argmax(axis=1)]
+        if row["map"] in args.rooms_of:
+            print_rooms(
+                f"{protocol} {row['map']} ({name})",
+                maps[row["map"]].labels,
+                rooms,
+                shapes,
+                classifier.predict_proba(shapes),
+                proba,
+                classes,
+                labels,
+            )
         key = probability_key(protocol, row, name)
         reliability["predictions"][key] = labels
         reliability["confidences"][key] = out.max(axis=1)
