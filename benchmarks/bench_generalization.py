@@ -18,8 +18,10 @@ from pathlib import Path
 
 import torch
 
+from sklearn_gvgplace.datasets import make_buildings
 from sklearn_gvgplace.experiments import (
     PROTOCOL_NAMES,
+    TRAINING_CORRIDOR_WIDTH_RANGE,
     calibration_summary,
     format_protocol_tables,
     load_real_maps,
@@ -70,6 +72,14 @@ def main(argv=None):
         help="make_buildings(corridor_width_range=): half of the synthetic "
         "buildings get corridors this many times as wide as their style's "
         "(default: the recipe's, TRAINING_CORRIDOR_WIDTH_RANGE: 1 2)",
+    )
+    parser.add_argument(
+        "--empty-buildings",
+        type=int,
+        default=0,
+        help="add this many empty synthetic buildings (realistic variety, "
+        "furniture 0, the recipe's corridors; seed --seed + 1000, named "
+        "'empty-...') to the recipe's (a measurement, not the recipe)",
     )
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
@@ -132,6 +142,18 @@ def main(argv=None):
                 else {"corridor_width_range": tuple(args.corridor_width_range)}
             ),
         )
+    if args.empty_buildings:
+        empty = make_buildings(
+            args.empty_buildings,
+            variety="realistic",
+            scale=args.scale,
+            furniture_range=(0.0, 0.0),
+            corridor_width_range=TRAINING_CORRIDOR_WIDTH_RANGE,
+            random_state=args.seed + 1000,
+        )
+        for g in empty:
+            g.name = "empty-" + g.name
+        synthetic += empty
     print(
         f"loaded {len(maps)} real maps and {len(synthetic)} synthetic buildings "
         f"in {time.perf_counter() - start:.1f} s",
