@@ -46,11 +46,13 @@ def serial_buildings(n_buildings):
     return time.perf_counter() - wall, time.process_time() - cpu
 
 
-def building_jobs(n_buildings):
-    """The arguments of ``make_buildings(n_buildings, random_state=0)``'s
-    buildings, one tuple each (its defaults otherwise)."""
-    seeds = np.random.RandomState(0).randint(_SEED_MAX, size=n_buildings).tolist()
-    return _plan_buildings(n_buildings, seeds, None, 1.0, {})
+def building_jobs(n_buildings, random_state=0, variety=None, **ranges):
+    """The ``(style, keyword arguments)`` of each building of
+    ``make_buildings(n_buildings, variety=variety, random_state=random_state,
+    **ranges)``, drawn as it draws them (``ranges``: its ``furniture_range``
+    and ``corridor_width_range``)."""
+    seeds = np.random.RandomState(random_state).randint(_SEED_MAX, size=n_buildings)
+    return _plan_buildings(n_buildings, seeds.tolist(), variety, 1.0, {}, **ranges)
 
 
 def timed_building(*job):

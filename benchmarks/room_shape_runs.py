@@ -54,7 +54,8 @@ from sklearn_gvgplace.fusion._room_shape import (
     fit_room_shape_classifier,
     room_shape_log_likelihood,
 )
-from sklearn_gvgplace.utils import labeled_mask
+from sklearn_gvgplace.gvg import ROOM_SHAPE_FEATURES
+from sklearn_gvgplace.utils import DEFAULT_MAX_RANGE, labeled_mask
 
 
 def room_degree(graphs, rooms, n_rooms):
@@ -69,7 +70,7 @@ def room_degree(graphs, rooms, n_rooms):
     return np.log1p(np.bincount(pairs.ravel(), minlength=n_rooms))
 
 
-def room_scan_range(graphs, rooms, n_rooms, max_range=30.0):
+def room_scan_range(graphs, rooms, n_rooms, max_range=DEFAULT_MAX_RANGE):
     """log of the mean range of the scans of each room's nodes (no return
     and beams past ``max_range`` counted as ``max_range``, as the
     hand-engineered features count them); 0 for a room without nodes."""
@@ -107,23 +108,28 @@ def print_rooms(title, truth, rooms, shapes, q, proba, classes, labels, least=3)
     known = truth >= 0
     wrong = known & (labels != truth)
     print(f"  rooms of {title}: {int(wrong.sum())} of {int(known.sum())} nodes wrong")
-    count = [lambda v, c=c: int((v == c).sum()) for c in classes]
+    column = {name: i for i, name in enumerate(ROOM_SHAPE_FEATURES)}
     for room in np.unique(rooms[wrong]):
         sel = known & (rooms == room)
-        if (wrong & sel).sum() < least:
+        n_wrong = int((wrong & sel).sum())
+        if n_wrong < least:
             continue
         nets = classes[proba[sel].argmax(axis=1)]
         cells = [
-            "/".join(str(f(v)) for f in count) for v in (truth[sel], nets, labels[sel])
+            "/".join(str(int((v == c).sum())) for c in classes)
+            for v in (truth[sel], nets, labels[sel])
         ]
-        shape = (
-            ""
-            if room < 0
-            else f"area {np.exp(shapes[room, 0]):5.1f} m2, max clearance "
-            f"{shapes[room, 1]:.2f} m, elongation {np.exp(shapes[room, 3]):.2f}, "
-            f"q {np.round(q[room], 2).tolist()}"
-        )
-        n_wrong = int((wrong & sel).sum())
+        shape = ""
+        if room >= 0:
+            area, clearance, elongation = (
+                shapes[room, column[k]]
+                for k in ("log_area", "max_clearance", "log_elongation")
+            )
+            shape = (
+                f"area {np.exp(area):5.1f} m2, max clearance {clearance:.2f} m, "
+                f"elongation {np.exp(elongation):.2f}, "
+                f"q {np.round(q[room], 2).tolist()}"
+            )
         print(
             f"    room {room:4d}: {int(sel.sum()):3d} nodes, {n_wrong:3d} "
             f"wrong; per class {classes.tolist()}: truth {cells[0]}, networks "

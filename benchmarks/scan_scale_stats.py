@@ -7,7 +7,8 @@ training buildings (``make_synthetic_training_set``), the map's typical range
 class. ``--furniture-range LOW HIGH`` makes the synthetic buildings with
 another furniture range of the realistic variety; ``--sweep`` prints one
 building (``make_office_building(random_state=3)``) at furniture 0, 0.5, 1.5
-and 3.
+and 3. It also prints the furniture density each synthetic building was
+drawn with (0: an empty building).
 
 Run: ``python benchmarks/scan_scale_stats.py [--furniture-range 0.1 1.0] [--sweep]``
 """
@@ -16,10 +17,18 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+from bench_dask_worker import building_jobs
 
 from sklearn_gvgplace import MultiLayerGVGTransformer
 from sklearn_gvgplace.datasets import make_office_building
-from sklearn_gvgplace.experiments import load_real_maps, make_synthetic_training_set
+from sklearn_gvgplace.experiments import (
+    DEFAULT_N_SYNTHETIC,
+    DEFAULT_VARIETY,
+    TRAINING_CORRIDOR_WIDTH_RANGE,
+    TRAINING_FURNITURE_RANGE,
+    load_real_maps,
+    make_synthetic_training_set,
+)
 from sklearn_gvgplace.multilayer._transformer import _median_returns
 
 DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
@@ -63,8 +72,16 @@ def main(argv=None):
     print("median return per map and per class, in metres")
     for name, graph in real.items():
         print(line(name, graph))
-    for graph in synthetic:
-        print(line(graph.name, graph))
+    plan = building_jobs(
+        DEFAULT_N_SYNTHETIC,
+        variety=DEFAULT_VARIETY,
+        furniture_range=kwargs.get("furniture_range", TRAINING_FURNITURE_RANGE),
+        corridor_width_range=TRAINING_CORRIDOR_WIDTH_RANGE,
+    )
+    for graph, (style, params) in zip(synthetic, plan, strict=True):
+        # The plan is the recipe's only if it draws the same buildings.
+        assert graph.name.endswith(style), (graph.name, style)
+        print(line(graph.name, graph) + f"  furniture {params['furniture']:.2f}")
     for title, graphs in (("real", list(real.values())), ("synthetic", synthetic)):
         typical = [typical_range(g) for g in graphs]
         print(f"{title}: typical range {min(typical):.2f} to {max(typical):.2f} m")
