@@ -18,6 +18,7 @@ def make_gvg_pipeline(
     alpha=2 / 3,
     beta=1 / 3,
     max_range=DEFAULT_MAX_RANGE,
+    fusion_radius="growing",
     ensemble=True,
     fusion="mean",
     use_completeness=None,
@@ -78,6 +79,14 @@ def make_gvg_pipeline(
         Adjacency weights of eq. 7.
     max_range : float, default=30.0
         Maximum sensor range in metres, for the transformer and the classifier.
+    fusion_radius : float, array-like, "growing" or None, default="growing"
+        The layers' receptive field (``fusion_radius`` of the transformer):
+        the step that builds layer l+1 fuses the scans of every layer-l node
+        within l metres along the graph, so that layer 2 sees about 1 m
+        around a node and layer 3 about 3 m. None is the paper's (the
+        neighbours only). Measured on the protocols with two seeds of the
+        networks, the growing field gains 0.7 points on the mean and lifts
+        the labs' recall (``docs/results.md``).
     ensemble : bool, default=True
         Classify each layer by the mean probabilities of two networks, one
         on the sorted ranges (the paper's) and one that also sees the
@@ -216,6 +225,7 @@ def make_gvg_pipeline(
                     alpha=alpha,
                     beta=beta,
                     max_range=max_range,
+                    fusion_radius=fusion_radius,
                     room_door_width=(
                         room_door_width
                         if room_vote > 0 or doorway_class is not None

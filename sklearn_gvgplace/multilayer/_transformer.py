@@ -5,7 +5,7 @@ from numbers import Integral, Real
 
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
-from sklearn.utils._param_validation import Interval
+from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from .._graph import NodeTable
@@ -420,7 +420,8 @@ class MultiLayerGVGTransformer(
         ``max_range``).
     p_hit, p_miss : float, default=0.7 and 0.4
         Inverse sensor model of the local grids.
-    fusion_radius : float or array-like of shape (n_layers - 1,), default=None
+    fusion_radius : float, array-like of shape (n_layers - 1,), "growing" \
+            or None, default=None
         The layers' receptive field. With None (the paper), a node of layer
         l+1 fuses the scans of its layer-l neighbours. With a radius in
         metres, it also fuses every layer-l node within that distance along
@@ -428,7 +429,10 @@ class MultiLayerGVGTransformer(
         a densely sampled GVG (the real maps' nodes are 0.5-1 m apart); since
         layer l+1 fuses layer l's already fused scans, the reach of layer l is
         about the sum of the radii below it. One value per coarsening step, or
-        one for all.
+        one for all. ``"growing"``: the step that builds layer l+1 fuses
+        within l metres (1 m for layer 2, 2 m for layer 3, ...; layer 3
+        reaches about 3 m), for any ``n_layers``; the default of
+        :func:`~sklearn_gvgplace.make_gvg_pipeline`.
     map_scale : float, default=None
         Scale-robust inputs. With None (the paper), every layer's ranges are
         in metres as measured. With a length s in metres, each map's ranges
@@ -501,6 +505,7 @@ class MultiLayerGVGTransformer(
         "fusion_radius": [
             Interval(Real, 0, None, closed="neither"),
             "array-like",
+            StrOptions({"growing"}),
             None,
         ],
         "map_scale": [Interval(Real, 0, None, closed="neither"), None],
@@ -781,6 +786,8 @@ class MultiLayerGVGTransformer(
         n_steps = self.n_layers - 1
         if self.fusion_radius is None:
             return [None] * n_steps
+        if isinstance(self.fusion_radius, str):  # "growing", validated
+            return [float(step) for step in range(1, n_steps + 1)]
         radii = np.asarray(self.fusion_radius, dtype=np.float64)
         if radii.ndim == 0:
             radii = np.full(n_steps, float(radii))

@@ -410,6 +410,23 @@ def test_fusion_radius_widens_the_receptive_field():
         assert np.all(np.isfinite(wide.features(level)))
 
 
+@pytest.mark.parametrize("n_layers", [1, 2, 4])
+def test_growing_fusion_radius_is_one_metre_more_per_layer(n_layers):
+    from sklearn_gvgplace.datasets import make_office_building
+
+    X = NodeTable.from_graphs([make_office_building(scale=0.4, random_state=0)])
+    growing = MultiLayerGVGTransformer(n_layers=n_layers, fusion_radius="growing")
+    radii = [float(k) for k in range(1, n_layers)] or None
+    explicit = MultiLayerGVGTransformer(n_layers=n_layers, fusion_radius=radii)
+    a, b = growing.fit_transform(X), explicit.fit_transform(X)
+    for level in range(n_layers):
+        np.testing.assert_array_equal(a.features(level), b.features(level))
+        np.testing.assert_array_equal(a.completeness(level), b.completeness(level))
+    if n_layers > 1:
+        paper = MultiLayerGVGTransformer(n_layers=n_layers).fit_transform(X)
+        assert not np.array_equal(a.features(1), paper.features(1))
+
+
 def _scaled_map(g, k):
     """The same map k times as large: positions and ranges times k."""
     return PlaceGraph(g.positions * k, g.edges, scans=g.scans * k, headings=g.headings)
@@ -494,6 +511,8 @@ def test_fusion_radius_is_validated(radius, match):
         )
     with pytest.raises(ValueError, match="fusion_radius"):
         MultiLayerGVGTransformer(fusion_radius=0.0).fit(NodeTable.from_graphs([g]))
+    with pytest.raises(ValueError, match="fusion_radius"):
+        MultiLayerGVGTransformer(fusion_radius="grow").fit(NodeTable.from_graphs([g]))
 
 
 def test_shared_angles_equal_per_node_angles_and_layers_are_float32():
