@@ -6,7 +6,10 @@ this process) and its ratio to the paper's neighbours-only fusion, the number
 of scans fused per layer-2 node, the mean completeness of every layer, and
 each layer's nodes as a share of layer 1's.
 
-    python benchmarks/bench_receptive_field.py [--radii 1 2 4]
+    python benchmarks/bench_receptive_field.py [--radii 1 2 4 growing]
+
+(``growing``: ``fusion_radius="growing"``, the pipeline's default; its
+"scans fused" column counts layer 2's 1 m.)
 """
 
 import argparse
@@ -30,7 +33,12 @@ def _edge_lengths(graph):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA)
-    parser.add_argument("--radii", type=float, nargs="*", default=[1.0, 2.0, 4.0])
+    parser.add_argument(
+        "--radii",
+        type=lambda v: v if v == "growing" else float(v),
+        nargs="*",
+        default=[1.0, 2.0, 4.0, "growing"],
+    )
     parser.add_argument("--repeat", type=int, default=2)
     args = parser.parse_args(argv)
     maps = load_real_maps(args.data_dir)
@@ -56,7 +64,10 @@ def main(argv=None):
         reference = best if reference is None else reference
         bottom = layered.layers[0]
         indptr, _ = neighbor_lists(
-            bottom.n_nodes, bottom.edges, positions=bottom.positions, radius=radius
+            bottom.n_nodes,
+            bottom.edges,
+            positions=bottom.positions,
+            radius=trans._fusion_radii()[0],
         )
         q = " / ".join(f"{layered.completeness(lv).mean():.3f}" for lv in range(3))
         share = " / ".join(
