@@ -13,7 +13,6 @@ import argparse
 import json
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -167,13 +166,9 @@ def main(argv=None):
         n_seeds=args.n_seeds,
     )
     print(f"estimators: {estimators}", file=sys.stderr)
-    protocols = make_protocols(maps, protocols=args.protocols)
-    if args.unlabel_real:
-        for protocol in protocols:
-            protocol.folds = [
-                replace(f, train=[], unlabelled=[*f.unlabelled, *f.train])
-                for f in protocol.folds
-            ]
+    protocols = make_protocols(
+        maps, protocols=args.protocols, real_labels=not args.unlabel_real
+    )
     results = run_protocols(
         estimators,
         protocols,

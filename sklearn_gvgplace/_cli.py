@@ -220,7 +220,11 @@ def _cmd_benchmark(args):
         raise SystemExit(
             f"gvgplace: no COLD or ipa map under {data_dir} (expected cold/ and ipa/)."
         )
-    protocols = ex.make_protocols(maps, protocols=args.protocols or ex.PROTOCOL_NAMES)
+    protocols = ex.make_protocols(
+        maps,
+        protocols=args.protocols or ex.PROTOCOL_NAMES,
+        real_labels=not args.unlabel_real,
+    )
     n_synthetic = 2 if args.quick and args.synthetic is None else args.synthetic
     synthetic = ex.make_synthetic_training_set(n_synthetic, random_state=args.seed)
     _log(
@@ -238,6 +242,7 @@ def _cmd_benchmark(args):
         synthetic=synthetic,
         transductive=not args.inductive,
         progress=not args.quiet,
+        n_jobs=args.n_jobs,
     )
     tables = ex.format_protocol_tables(results)
     calibration = {
@@ -258,6 +263,7 @@ def _cmd_benchmark(args):
             "estimators": list(estimators),
             "n_synthetic": len(synthetic),
             "transductive": not args.inductive,
+            "real_labels": not args.unlabel_real,
             "calibrate": args.calibrate,
             "seed": args.seed,
         },
@@ -532,6 +538,12 @@ def _parser():
         "--inductive",
         action="store_true",
         help="keep the test maps out of training (default: unlabelled in it)",
+    )
+    bench.add_argument(
+        "--unlabel-real",
+        action="store_true",
+        help="the real training maps take part without their labels, only the "
+        "synthetic buildings are labelled (the shipped model's recipe)",
     )
     bench.add_argument(
         "--calibrate",

@@ -144,6 +144,34 @@ def test_benchmark_writes_tables_with_trivial_baselines(tmp_path):
     assert Image.open(out / "worst-cold-sa-fr.png").format == "PNG"
 
 
+@pytest.mark.skipif(not (DATA / "ipa").is_dir(), reason="no ../shared/data")
+def test_benchmark_unlabel_real_trains_on_no_real_label(tmp_path, monkeypatch):
+    from sklearn_gvgplace import experiments
+
+    class Stop(Exception):
+        pass
+
+    seen = {}
+
+    def run_protocols(estimators, protocols, maps, **kwargs):
+        seen["folds"] = [f for p in protocols for f in p.folds]
+        seen["n_jobs"] = kwargs["n_jobs"]
+        raise Stop
+
+    monkeypatch.setattr(experiments, "run_protocols", run_protocols)
+    monkeypatch.setattr(experiments, "make_synthetic_training_set", lambda *a, **k: [])
+    args = ["benchmark", "--data-dir", str(DATA), "--protocols", "ipa-lobo"]
+    args += ["--estimators", "SVM", "--quiet", "--n-jobs", "1"]
+    with pytest.raises(Stop):
+        main([*args, "--out", str(tmp_path / "a")])
+    assert all(f.train for f in seen["folds"]) and seen["n_jobs"] == 1
+    with pytest.raises(Stop):
+        main([*args, "--out", str(tmp_path / "b"), "--unlabel-real"])
+    assert len(seen["folds"]) == 3
+    for fold in seen["folds"]:
+        assert fold.train == [] and len(fold.unlabelled) == 2
+
+
 def test_experiment_trains_on_the_paper_maps(tmp_path, monkeypatch, capsys):
     from sklearn_gvgplace import experiments
 

@@ -74,7 +74,7 @@ class Protocol:
     folds: list
 
 
-def make_protocols(names, *, protocols=None):
+def make_protocols(names, *, protocols=None, real_labels=True):
     """The cross-building protocols that the available maps allow.
 
     - ``cold-fr-sa``: trained on the Freiburg sequences, tested on the
@@ -92,6 +92,11 @@ def make_protocols(names, *, protocols=None):
         Names of the maps (the keys of :func:`load_real_maps`).
     protocols : sequence of str, default=None
         A subset of :data:`PROTOCOL_NAMES`; None means all.
+    real_labels : bool, default=True
+        False: the real training maps of every fold take part in training
+        without their labels (moved to :attr:`Fold.unlabelled`), so that only
+        the synthetic buildings are labelled: the recipe of the shipped model
+        (:mod:`sklearn_gvgplace.pretrained`).
 
     Returns
     -------
@@ -106,6 +111,9 @@ def make_protocols(names, *, protocols=None):
     ['cold-fr-sa', 'cold-sa-fr', 'cold-loso', 'ipa-lobo', 'synthetic-real']
     >>> make_protocols(maps, protocols=["ipa-lobo"])[0].folds[0].test
     ['Fr52']
+    >>> ipa = make_protocols(maps, protocols=["ipa-lobo"], real_labels=False)[0]
+    >>> ipa.folds[0].train, ipa.folds[0].unlabelled
+    ([], ['Fr101'])
     """
     names = list(names)
     wanted = PROTOCOL_NAMES if protocols is None else tuple(protocols)
@@ -162,6 +170,12 @@ def make_protocols(names, *, protocols=None):
                     folds,
                 )
             )
+    if not real_labels:
+        for protocol in out:
+            protocol.folds = [
+                Fold([], f.test, f.label_space, [*f.unlabelled, *f.train])
+                for f in protocol.folds
+            ]
     return out
 
 

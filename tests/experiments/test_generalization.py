@@ -101,6 +101,21 @@ def test_make_protocols_folds_never_test_on_training_maps():
     assert {f.label_space for f in protocols[4].folds} == {"paper", "mozos"}
 
 
+def test_make_protocols_without_real_labels_moves_training_maps_to_unlabelled():
+    names = ["Freiburg/seq1", "Saarbrucken/seq1", "Saarbrucken/seq2"]
+    names += ["intel", "Fr52", "Fr101", "Fr101-furnished"]
+    labelled = make_protocols(names)
+    unlabelled = make_protocols(names, real_labels=False)
+    assert [p.name for p in unlabelled] == [p.name for p in labelled]
+    for p, q in zip(labelled, unlabelled):
+        for before, after in zip(p.folds, q.folds, strict=True):
+            assert after.train == []
+            assert after.test == before.test
+            assert after.label_space == before.label_space
+            # No map is lost: the labelled ones now take part unlabelled.
+            assert sorted(after.unlabelled) == sorted(before.unlabelled + before.train)
+
+
 def test_make_protocols_skips_what_the_maps_do_not_allow():
     assert [p.name for p in make_protocols(["Fr52"])] == ["synthetic-real"]
     with pytest.raises(ValueError, match="unknown protocol"):
