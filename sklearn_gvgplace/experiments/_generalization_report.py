@@ -106,7 +106,8 @@ def format_protocol_tables(results):
     majority-class and stratified-random rates, the share of its nodes whose
     class occurs in training (the ceiling), and each estimator's accuracy
     (balanced accuracy in brackets); then the mean and the worst map; then each
-    estimator's recall per class.
+    estimator's recall per class; then the first estimator's confusion matrix
+    of every test map.
 
     Returns
     -------
@@ -162,25 +163,51 @@ def format_protocol_tables(results):
             + " |"
         )
         lines += ["", "Recall % per class, pooled over the test maps:", ""]
-        classes = sorted({c for r in rows for c in r["recall"]})
+        # From the confusion matrices (rows: true classes), which survive a
+        # round trip through results.json, where the recall's keys turn to str.
+        hits, totals = {}, {}
+        for r in rows:
+            for k, c in enumerate(r["classes"]):
+                key = (r["estimator"], c)
+                hits[key] = hits.get(key, 0) + r["confusion"][k][k]
+                totals[key] = totals.get(key, 0) + sum(r["confusion"][k])
+        classes = sorted({c for (_, c), n in totals.items() if n})
         lines.append(
             "| Estimator | " + " | ".join(f"class {c}" for c in classes) + " |"
         )
         lines.append("|:---|" + "---:|" * len(classes))
         for e in ests:
-            cells = []
-            for c in classes:
-                # Pooled recall: hits and true rows of class c over the maps.
-                hit = total = 0
-                for r in rows:
-                    if r["estimator"] == e and c in r["recall"]:
-                        k = r["classes"].index(c)
-                        hit += r["confusion"][k][k]
-                        total += sum(r["confusion"][k])
-                cells.append(_pct(hit / total if total else np.nan))
+            cells = [
+                _pct(hits[e, c] / totals[e, c] if totals.get((e, c)) else np.nan)
+                for c in classes
+            ]
             lines.append(f"| {e} | " + " | ".join(cells) + " |")
+        lines += _confusion_lines([r for r in rows if r["estimator"] == ests[0]])
         out.append("\n".join(lines) + "\n")
     return "\n".join(out)
+
+
+def _confusion_lines(rows):
+    """One estimator's confusion matrix of every test map, as one table."""
+    classes = sorted({c for r in rows for c in r["classes"]})
+    lines = [
+        "",
+        f"Confusion matrix of {rows[0]['estimator']} per test map (nodes; rows: "
+        "the true class, columns: the predicted one):",
+        "",
+        "| Test map | true class | "
+        + " | ".join(f"predicted {c}" for c in classes)
+        + " |",
+        "|:---|---:|" + "---:|" * len(classes),
+    ]
+    for r in rows:
+        for i, true in enumerate(r["classes"]):
+            counts = dict(zip(r["classes"], r["confusion"][i]))
+            if sum(counts.values()) == 0:
+                continue  # a class the map lacks, which was predicted on it
+            cells = [str(counts.get(c, 0)) for c in classes]
+            lines.append(f"| {r['map']} | {true} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def save_worst_map_figures(

@@ -1,5 +1,6 @@
 """Cross-building protocols, their scores and the furnished-map loader."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -214,6 +215,18 @@ def test_run_protocols_on_tiny_maps():
     assert summary["ab"]["logreg"]["n_maps"] == 1
     text = format_protocol_tables(results)
     assert "majority" in text and "**mean**" in text and "class 3" in text
+    # The confusion matrix: one row per true class of each test map, whose
+    # counts add up to the map's labelled nodes.
+    assert "Confusion matrix of logreg" in text
+    ab = format_protocol_tables({"protocols": results["protocols"][:1]})
+    confusion = ab.split("Confusion matrix of logreg")[1].splitlines()
+    b_rows = [line for line in confusion if line.startswith("| B | ")]
+    b_score = results["protocols"][0]["rows"][0]
+    assert len(b_rows) == sum(1 for row in b_score["confusion"] if sum(row))
+    cells = [int(c) for line in b_rows for c in line.strip("| ").split(" | ")[2:]]
+    assert sum(cells) == b_score["n"]
+    # The tables read back from results.json (where dict keys are str) agree.
+    assert format_protocol_tables(json.loads(json.dumps(results))) == text
     with pytest.raises(ValueError, match="no labelled map"):
         run_protocols({"logreg": _cheap_estimator()}, protocols[1:], maps)
     # The fits in parallel (processes: the tasks pickle) give the same results.
