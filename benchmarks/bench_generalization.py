@@ -19,6 +19,7 @@ import torch
 
 from sklearn_gvgplace.datasets import make_buildings
 from sklearn_gvgplace.experiments import (
+    DEFAULT_N_SYNTHETIC,
     PROTOCOL_NAMES,
     TRAINING_CORRIDOR_WIDTH_RANGE,
     calibration_summary,
@@ -80,6 +81,14 @@ def main(argv=None):
         "furniture 0, the recipe's corridors; seed --seed + 1000, named "
         "'empty-...') to the recipe's (a measurement, not the recipe)",
     )
+    parser.add_argument(
+        "--exclude-style",
+        default=None,
+        metavar="STYLE",
+        help="draw the recipe's buildings as usual but skip those of this "
+        "style, keeping the first --synthetic others of a longer draw of the "
+        "same seed (a measurement of the style mix, not the recipe)",
+    )
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
     parser.add_argument(
@@ -127,9 +136,18 @@ def main(argv=None):
     maps = load_real_maps(args.data_dir, random_state=args.seed)
     variety = None if args.variety == "none" else args.variety
     synthetic = []
+    n_drawn = args.synthetic
+    if args.exclude_style and len(args.furniture_range or [None]) > 1:
+        raise SystemExit("--exclude-style takes one --furniture-range at most")
+    if args.exclude_style:
+        # Same seed, a longer draw: its first buildings are those of the
+        # recipe's draw, so the ones kept are the recipe's minus that style,
+        # topped up with the next ones of the same draw.
+        n_kept = DEFAULT_N_SYNTHETIC if args.synthetic is None else args.synthetic
+        n_drawn = 3 * n_kept
     for j, furniture in enumerate(args.furniture_range or [None]):
         synthetic += make_synthetic_training_set(
-            args.synthetic,
+            n_drawn,
             variety=variety,
             scale=args.scale,
             random_state=args.seed + j,
@@ -141,6 +159,12 @@ def main(argv=None):
                 else {"corridor_width_range": tuple(args.corridor_width_range)}
             ),
         )
+    if args.exclude_style:
+        kept = [g for g in synthetic if not g.name.endswith("-" + args.exclude_style)]
+        if len(kept) < n_kept:
+            raise SystemExit(f"fewer than {n_kept} buildings not {args.exclude_style}")
+        synthetic = kept[:n_kept]
+        print("buildings:", [g.name for g in synthetic], file=sys.stderr)
     if args.empty_buildings:
         empty = make_buildings(
             args.empty_buildings,
