@@ -89,6 +89,20 @@ def main(argv=None):
         "style, keeping the first --synthetic others of a longer draw of the "
         "same seed (a measurement of the style mix, not the recipe)",
     )
+    parser.add_argument(
+        "--styles",
+        nargs="+",
+        default=None,
+        metavar="STYLE",
+        help="make_buildings(styles=): the styles the synthetic buildings "
+        "take (default: the recipe's)",
+    )
+    parser.add_argument(
+        "--stratify-styles",
+        action="store_true",
+        help="make_buildings(stratify_styles=True): every style once in "
+        "every block of len(styles) buildings",
+    )
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
     parser.add_argument(
@@ -152,6 +166,8 @@ def main(argv=None):
             scale=args.scale,
             random_state=args.seed + j,
             doorway_depth=args.doorway_depth,
+            **({} if args.styles is None else {"styles": args.styles}),
+            **({"stratify_styles": True} if args.stratify_styles else {}),
             **({} if furniture is None else {"furniture_range": tuple(furniture)}),
             **(
                 {}
@@ -164,7 +180,7 @@ def main(argv=None):
         if len(kept) < n_kept:
             raise SystemExit(f"fewer than {n_kept} buildings not {args.exclude_style}")
         synthetic = kept[:n_kept]
-        print("buildings:", [g.name for g in synthetic], file=sys.stderr)
+    print("buildings:", [g.name for g in synthetic], file=sys.stderr)
     if args.empty_buildings:
         empty = make_buildings(
             args.empty_buildings,

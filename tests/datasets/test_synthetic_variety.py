@@ -21,7 +21,10 @@ from sklearn_gvgplace.datasets import (
 from sklearn_gvgplace.datasets._synthetic._buildings import (
     _SEED_MAX,
     _generate,
+    _plan_buildings,
     _realistic_params,
+    _restrict_style,
+    _stratified_styles,
 )
 from sklearn_gvgplace.datasets._synthetic._floorplan import (
     CORRIDOR,
@@ -336,6 +339,105 @@ def test_variety_styles_cycles_all_styles():
         g.name for g in make_buildings(8, scale=0.2, variety="styles", random_state=0)
     ]
     assert names == [f"office-{i}-{s}" for i, s in enumerate(ALL_BUILDING_STYLES)]
+
+
+# ------------------------------------------------------- the styles of a set
+NO_OPEN_PLAN = tuple(s for s in ALL_BUILDING_STYLES if s != "open_plan")
+
+
+def _jobs(n, random_state, **kwargs):
+    seeds = np.random.RandomState(random_state).randint(_SEED_MAX, size=n).tolist()
+    return _plan_buildings(n, seeds, "realistic", 1.0, {}, **kwargs)
+
+
+def test_restricted_styles_are_uniform_over_the_allowed_ones():
+    # A fixed set of seeds: the check is deterministic, not a flaky draw.
+    drawn = [
+        _restrict_style(_realistic_params(seed, 1.0)[0], NO_OPEN_PLAN, seed)
+        for seed in range(7000)
+    ]
+    counts = np.array([drawn.count(s) for s in NO_OPEN_PLAN])
+    assert counts.sum() == 7000
+    # 1000 expected per style; 4.5 standard deviations either side.
+    assert np.all(np.abs(counts - 1000) < 4.5 * np.sqrt(1000 * 6 / 7)), counts
+
+
+def test_restricted_styles_change_only_the_buildings_of_other_styles():
+    free = _jobs(40, 5)
+    restricted = _jobs(40, 5, styles=NO_OPEN_PLAN)
+    moved = 0
+    for (style, params), (new_style, new_params) in zip(free, restricted):
+        assert new_style in NO_OPEN_PLAN
+        moved += style != new_style
+        assert (style == "open_plan") == (style != new_style)
+        # Every draw but the style (and hence the name) stays the building's.
+        assert {k: v for k, v in params.items() if k != "name"} == {
+            k: v for k, v in new_params.items() if k != "name"
+        }
+    assert moved > 0
+    kwargs = dict(scale=0.3, variety="realistic", random_state=5)
+    # Seed 5's second building is open-plan; its first is not.
+    plain = make_buildings(2, **kwargs)
+    kept = make_buildings(2, styles=NO_OPEN_PLAN, **kwargs)
+    assert plain[1].name == "office-1-open_plan"
+    _same(plain[0], kept[0])
+    assert kept[1].name.startswith("office-1-") and "open_plan" not in kept[1].name
+
+
+def test_stratified_styles_hold_every_style_once_per_block():
+    jobs = _jobs(20, 2, stratified=None)
+    rs = np.random.RandomState(2)
+    rs.randint(_SEED_MAX, size=20)
+    styles = _stratified_styles(20, ("ring", "L", "T"), rs)
+    assert len(styles) == 20
+    for start in range(0, 18, 3):
+        assert sorted(styles[start : start + 3]) == ["L", "T", "ring"]
+    made = make_buildings(
+        9, scale=0.25, variety="realistic", stratify_styles=True, random_state=2
+    )
+    names = [g.name.split("-", 2)[2] for g in made]
+    assert sorted(names[:8]) == sorted(ALL_BUILDING_STYLES)
+    again = make_buildings(
+        9, scale=0.25, variety="realistic", stratify_styles=True, random_state=2
+    )
+    for a, b in zip(made, again):
+        _same(a, b)
+    # The buildings' seeds (and the draws they seed) do not move.
+    strat = _jobs(20, 2, stratified=styles)
+    for (_, params), (style, new_params), wanted in zip(jobs, strat, styles):
+        assert style == wanted
+        assert params["random_state"] == new_params["random_state"]
+        assert params["furniture"] == new_params["furniture"]
+
+
+def test_styles_restrict_the_cycles_of_the_other_varieties():
+    for variety in (None, "styles"):
+        names = [
+            g.name
+            for g in make_buildings(
+                3, scale=0.2, variety=variety, styles=["ring", "T"], random_state=0
+            )
+        ]
+        assert names == ["office-0-ring", "office-1-T", "office-2-ring"]
+    # stratify_styles changes nothing there: the cycle already is stratified.
+    a = make_buildings(2, scale=0.2, styles=["L", "T"], stratify_styles=True)
+    b = make_buildings(2, scale=0.2, styles=["L", "T"])
+    for x, y in zip(a, b):
+        _same(x, y)
+
+
+@pytest.mark.parametrize(
+    "styles, match",
+    [
+        (["ring", "tower"], "unknown style.*tower"),
+        ([], "no style"),
+        (["ring", "ring"], "twice"),
+        ("ring", "styles"),
+    ],
+)
+def test_styles_are_validated(styles, match):
+    with pytest.raises(ValueError, match=match):
+        make_buildings(1, scale=0.2, variety="realistic", styles=styles)
 
 
 def test_realistic_variety_varies_and_has_all_classes():

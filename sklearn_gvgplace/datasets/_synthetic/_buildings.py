@@ -636,6 +636,28 @@ def _realistic_params(
     return style, params
 
 
+def _restrict_style(style, styles, seed):
+    """``style`` if it is one of ``styles``, else one of ``styles`` drawn
+    uniformly from a stream of the building's own ``seed``.
+
+    When ``style`` is uniform over :data:`ALL_BUILDING_STYLES`, the result is
+    uniform over ``styles`` (kept with probability k/8, else redrawn), and
+    the buildings whose style is allowed stay exactly what they were.
+    """
+    if style in styles:
+        return style
+    rng = np.random.default_rng([int(seed), 0x57E1E])
+    return styles[int(rng.integers(len(styles)))]
+
+
+def _stratified_styles(n_buildings, styles, rs):
+    """Every block of ``len(styles)`` buildings holds every style once, in an
+    order drawn from ``rs``."""
+    k = len(styles)
+    blocks = [rs.permutation(k) for _ in range(-(-int(n_buildings) // k))]
+    return [styles[j] for j in np.concatenate(blocks)[: int(n_buildings)]]
+
+
 def _plan_buildings(
     n_buildings,
     seeds,
@@ -644,16 +666,27 @@ def _plan_buildings(
     kwargs,
     furniture_range=DEFAULT_FURNITURE_RANGE,
     corridor_width_range=DEFAULT_CORRIDOR_WIDTH_RANGE,
+    styles=None,
+    stratified=None,
 ):
-    """(name, style, keyword arguments) of every building of a set."""
+    """(name, style, keyword arguments) of every building of a set.
+
+    ``styles`` restricts the styles (None: the variety's own); ``stratified``
+    is a list of one style per building that overrides the drawn ones.
+    """
     jobs = []
     for i, seed in enumerate(seeds):
         if variety == "realistic":
             style, params = _realistic_params(
                 seed, scale, furniture_range, corridor_width_range
             )
+            if stratified is not None:
+                style = stratified[i]
+            elif styles is not None:
+                style = _restrict_style(style, styles, seed)
         else:
-            styles = ALL_BUILDING_STYLES if variety == "styles" else BUILDING_STYLES
+            if styles is None:
+                styles = ALL_BUILDING_STYLES if variety == "styles" else BUILDING_STYLES
             style, params = styles[i % len(styles)], {"scale": scale}
         # What the caller passes wins over what the variety draws.
         params.update(kwargs)
@@ -678,6 +711,26 @@ def _check_range(value, name, what, minimum, maximum=np.inf):
     return low, high
 
 
+def _check_styles(styles):
+    """``styles`` as a tuple of distinct known style names (or None); else a
+    clear error."""
+    if styles is None:
+        return None
+    styles = tuple(styles)
+    unknown = [s for s in styles if s not in ALL_BUILDING_STYLES]
+    if not styles or unknown or len(set(styles)) != len(styles):
+        what = (
+            f"unknown style(s) {unknown!r}"
+            if unknown
+            else ("no style" if not styles else "a style given twice")
+        )
+        raise ValueError(
+            f"make_buildings: styles must be distinct names among "
+            f"{list(ALL_BUILDING_STYLES)}, got {what} in {styles!r}."
+        )
+    return styles
+
+
 def _make_one(style, params):
     return make_office_building(style, **params)
 
@@ -690,6 +743,8 @@ def _make_one(style, params):
         "scale": [Interval(numbers.Real, 0.2, 3.0, closed="both")],
         "furniture_range": ["array-like"],
         "corridor_width_range": ["array-like"],
+        "styles": ["array-like", None],
+        "stratify_styles": ["boolean"],
         "random_state": ["random_state"],
         "cache_dir": [str, os.PathLike, None],
     },
@@ -703,6 +758,8 @@ def make_buildings(
     scale=1.0,
     furniture_range=DEFAULT_FURNITURE_RANGE,
     corridor_width_range=DEFAULT_CORRIDOR_WIDTH_RANGE,
+    styles=None,
+    stratify_styles=False,
     random_state=0,
     cache_dir=None,
     **kwargs,
@@ -760,6 +817,21 @@ def make_buildings(
         the other half keep 1). ``(1, 2)`` gives corridors and halls up to
         6 m wide. The buildings' other draws do not depend on it. The other
         varieties ignore it.
+    styles : sequence of str or None, default=None
+        The styles the buildings take, a subset of
+        :data:`ALL_BUILDING_STYLES`; None means the variety's own (the five
+        :data:`BUILDING_STYLES` for ``variety=None``, all of them else). The
+        default and ``"styles"`` varieties cycle through ``styles`` in the
+        given order. With ``variety="realistic"`` every building's style is
+        uniform over ``styles``: a building whose drawn style is in
+        ``styles`` is exactly the building made without it, the others keep
+        every draw but the style, which is drawn again from ``styles``.
+    stratify_styles : bool, default=False
+        With ``variety="realistic"``, give every block of ``len(styles)``
+        consecutive buildings every style once, in an order drawn from
+        ``random_state`` (the buildings' other draws stay theirs), so that
+        a small set is not dominated by one style by chance. The other
+        varieties ignore it: their cycle already does this.
     random_state : int, RandomState instance or None, default=0
         Seeds the buildings; the default gives the same set every time.
     cache_dir : str or path-like, default=None
@@ -807,6 +879,19 @@ def make_buildings(
     >>> sorted({g.grid.resolution for g in mixed})
     [0.025, 0.05, 0.1]
 
+    The same draw without open-plan buildings (only the open-plan one
+    changes, and only its style), and a draw that holds every style once:
+
+    >>> styles = [s for s in ALL_BUILDING_STYLES if s != "open_plan"]
+    >>> kwargs = dict(scale=0.3, variety="realistic", random_state=5)
+    >>> [g.name for g in make_buildings(2, **kwargs)]
+    ['office-0-double_loaded', 'office-1-open_plan']
+    >>> [g.name for g in make_buildings(2, styles=styles, **kwargs)]
+    ['office-0-double_loaded', 'office-1-corridor']
+    >>> [g.name for g in make_buildings(3, styles=["ring", "L", "T"],
+    ...                                 stratify_styles=True, **kwargs)]
+    ['office-0-T', 'office-1-ring', 'office-2-L']
+
     With a dataset cache, a second run loads the buildings the first made:
 
     >>> import tempfile
@@ -828,8 +913,15 @@ def make_buildings(
     corridor_width_range = _check_range(
         corridor_width_range, "corridor_width_range", "factors", 0.5, 3.0
     )
+    styles = _check_styles(styles)
     rs = check_random_state(random_state)
     seeds = rs.randint(_SEED_MAX, size=int(n_buildings)).tolist()
+    # Drawn after the seeds, so that the seeds do not depend on it.
+    stratified = None
+    if stratify_styles and variety == "realistic":
+        stratified = _stratified_styles(
+            n_buildings, ALL_BUILDING_STYLES if styles is None else styles, rs
+        )
     jobs = _plan_buildings(
         n_buildings,
         seeds,
@@ -838,6 +930,8 @@ def make_buildings(
         kwargs,
         furniture_range,
         corridor_width_range,
+        styles,
+        stratified,
     )
     if cache_dir is not None:
         cache = BuildingCache(cache_dir)
