@@ -98,10 +98,11 @@ def main(argv=None):
         "take (default: the recipe's)",
     )
     parser.add_argument(
-        "--stratify-styles",
+        "--stratify",
         action="store_true",
-        help="make_buildings(stratify_styles=True): every style once in "
-        "every block of len(styles) buildings",
+        help="make_buildings(stratify=True): every style once in every block "
+        "of len(styles) buildings, half of them wide, their corridor widths "
+        "spread over the range",
     )
     parser.add_argument("--params", default="{}", help="JSON set_params")
     parser.add_argument("--inductive", action="store_true")
@@ -167,7 +168,7 @@ def main(argv=None):
             random_state=args.seed + j,
             doorway_depth=args.doorway_depth,
             **({} if args.styles is None else {"styles": args.styles}),
-            **({"stratify_styles": True} if args.stratify_styles else {}),
+            **({"stratify": True} if args.stratify else {}),
             **({} if furniture is None else {"furniture_range": tuple(furniture)}),
             **(
                 {}

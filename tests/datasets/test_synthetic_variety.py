@@ -24,7 +24,7 @@ from sklearn_gvgplace.datasets._synthetic._buildings import (
     _plan_buildings,
     _realistic_params,
     _restrict_style,
-    _stratified_styles,
+    _stratified_draws,
 )
 from sklearn_gvgplace.datasets._synthetic._floorplan import (
     CORRIDOR,
@@ -384,30 +384,64 @@ def test_restricted_styles_change_only_the_buildings_of_other_styles():
     assert kept[1].name.startswith("office-1-") and "open_plan" not in kept[1].name
 
 
-def test_stratified_styles_hold_every_style_once_per_block():
-    jobs = _jobs(20, 2, stratified=None)
+def test_stratified_sets_hold_every_style_once_per_block():
     rs = np.random.RandomState(2)
-    rs.randint(_SEED_MAX, size=20)
-    styles = _stratified_styles(20, ("ring", "L", "T"), rs)
-    assert len(styles) == 20
+    drawn = _stratified_draws(20, ("ring", "L", "T"), (1.0, 2.0), rs)
+    styles = [style for style, _ in drawn]
     for start in range(0, 18, 3):
         assert sorted(styles[start : start + 3]) == ["L", "T", "ring"]
     made = make_buildings(
-        9, scale=0.25, variety="realistic", stratify_styles=True, random_state=2
+        9, scale=0.25, variety="realistic", stratify=True, random_state=2
     )
     names = [g.name.split("-", 2)[2] for g in made]
     assert sorted(names[:8]) == sorted(ALL_BUILDING_STYLES)
     again = make_buildings(
-        9, scale=0.25, variety="realistic", stratify_styles=True, random_state=2
+        9, scale=0.25, variety="realistic", stratify=True, random_state=2
     )
     for a, b in zip(made, again):
         _same(a, b)
-    # The buildings' seeds (and the draws they seed) do not move.
-    strat = _jobs(20, 2, stratified=styles)
-    for (_, params), (style, new_params), wanted in zip(jobs, strat, styles):
-        assert style == wanted
-        assert params["random_state"] == new_params["random_state"]
-        assert params["furniture"] == new_params["furniture"]
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    n=st.integers(1, 40),
+    seed=st.integers(0, 2**31 - 2),
+    low=st.floats(0.5, 3.0),
+    width=st.floats(0.0, 2.5),
+)
+def test_stratified_widths_spread_over_the_range(n, seed, low, width):
+    high = min(low + width, 3.0)
+    drawn = _stratified_draws(
+        n, ALL_BUILDING_STYLES, (low, high), np.random.RandomState(seed)
+    )
+    assert len(drawn) == n
+    widths = np.array([w for _, w in drawn])
+    plain = widths == 1.0
+    wide = np.sort(widths[~plain])
+    # Half of the buildings are wide (the odd one out by a coin) ...
+    if low > 1.0:
+        assert len(wide) in (n // 2, (n + 1) // 2)
+        # ... one in each equal part of the range.
+        if high > low and len(wide):
+            parts = np.floor((wide - low) / (high - low) * len(wide)).astype(int)
+            parts = np.minimum(parts, len(wide) - 1)
+            assert parts.tolist() == list(range(len(wide)))
+    assert np.all(plain | ((widths >= low) & (widths <= high)))
+
+
+def test_stratify_keeps_the_buildings_other_draws():
+    seeds = np.random.RandomState(4).randint(_SEED_MAX, size=16).tolist()
+    jobs = _plan_buildings(16, seeds, "realistic", 1.0, {})
+    drawn = _stratified_draws(
+        16, ALL_BUILDING_STYLES, (1.0, 2.0), np.random.RandomState(9)
+    )
+    strat = _plan_buildings(16, seeds, "realistic", 1.0, {}, stratified=drawn)
+    for (_, params), (style, new_params), wanted in zip(jobs, strat, drawn):
+        assert (style, new_params.pop("corridor_width")) == wanted
+        params.pop("corridor_width")
+        assert {k: v for k, v in params.items() if k != "name"} == {
+            k: v for k, v in new_params.items() if k != "name"
+        }
 
 
 def test_styles_restrict_the_cycles_of_the_other_varieties():
@@ -419,8 +453,8 @@ def test_styles_restrict_the_cycles_of_the_other_varieties():
             )
         ]
         assert names == ["office-0-ring", "office-1-T", "office-2-ring"]
-    # stratify_styles changes nothing there: the cycle already is stratified.
-    a = make_buildings(2, scale=0.2, styles=["L", "T"], stratify_styles=True)
+    # stratify changes nothing there: the cycle already is stratified.
+    a = make_buildings(2, scale=0.2, styles=["L", "T"], stratify=True)
     b = make_buildings(2, scale=0.2, styles=["L", "T"])
     for x, y in zip(a, b):
         _same(x, y)

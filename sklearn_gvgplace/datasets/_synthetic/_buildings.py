@@ -650,12 +650,24 @@ def _restrict_style(style, styles, seed):
     return styles[int(rng.integers(len(styles)))]
 
 
-def _stratified_styles(n_buildings, styles, rs):
-    """Every block of ``len(styles)`` buildings holds every style once, in an
-    order drawn from ``rs``."""
-    k = len(styles)
-    blocks = [rs.permutation(k) for _ in range(-(-int(n_buildings) // k))]
-    return [styles[j] for j in np.concatenate(blocks)[: int(n_buildings)]]
+def _stratified_draws(n_buildings, styles, corridor_width_range, rs):
+    """The style and corridor-width factor of every building of a stratified set.
+
+    Every block of ``len(styles)`` buildings holds every style once, in an
+    order drawn from ``rs``. Half of the buildings (drawn from ``rs``; the
+    odd one out by a coin) are wide, and their factors take one value in
+    each of as many equal parts of ``corridor_width_range`` (uniform within
+    it, in a random order); the others keep 1.
+    """
+    n, k = int(n_buildings), len(styles)
+    blocks = [rs.permutation(k) for _ in range(-(-n // k))]
+    drawn = [styles[j] for j in np.concatenate(blocks)[:n]]
+    n_wide = n // 2 + int(n % 2 == 1 and rs.random_sample() < 0.5)
+    low, high = corridor_width_range
+    strata = (rs.permutation(n_wide) + rs.random_sample(n_wide)) / max(n_wide, 1)
+    widths = np.ones(n)
+    widths[rs.permutation(n)[:n_wide]] = low + (high - low) * strata
+    return [(style, float(w)) for style, w in zip(drawn, widths)]
 
 
 def _plan_buildings(
@@ -672,7 +684,8 @@ def _plan_buildings(
     """(name, style, keyword arguments) of every building of a set.
 
     ``styles`` restricts the styles (None: the variety's own); ``stratified``
-    is a list of one style per building that overrides the drawn ones.
+    is a list of one (style, corridor-width factor) per building that
+    overrides the drawn ones.
     """
     jobs = []
     for i, seed in enumerate(seeds):
@@ -681,7 +694,7 @@ def _plan_buildings(
                 seed, scale, furniture_range, corridor_width_range
             )
             if stratified is not None:
-                style = stratified[i]
+                style, params["corridor_width"] = stratified[i]
             elif styles is not None:
                 style = _restrict_style(style, styles, seed)
         else:
@@ -744,7 +757,7 @@ def _make_one(style, params):
         "furniture_range": ["array-like"],
         "corridor_width_range": ["array-like"],
         "styles": ["array-like", None],
-        "stratify_styles": ["boolean"],
+        "stratify": ["boolean"],
         "random_state": ["random_state"],
         "cache_dir": [str, os.PathLike, None],
     },
@@ -759,7 +772,7 @@ def make_buildings(
     furniture_range=DEFAULT_FURNITURE_RANGE,
     corridor_width_range=DEFAULT_CORRIDOR_WIDTH_RANGE,
     styles=None,
-    stratify_styles=False,
+    stratify=False,
     random_state=0,
     cache_dir=None,
     **kwargs,
@@ -826,12 +839,17 @@ def make_buildings(
         uniform over ``styles``: a building whose drawn style is in
         ``styles`` is exactly the building made without it, the others keep
         every draw but the style, which is drawn again from ``styles``.
-    stratify_styles : bool, default=False
-        With ``variety="realistic"``, give every block of ``len(styles)``
-        consecutive buildings every style once, in an order drawn from
-        ``random_state`` (the buildings' other draws stay theirs), so that
-        a small set is not dominated by one style by chance. The other
-        varieties ignore it: their cycle already does this.
+    stratify : bool, default=False
+        With ``variety="realistic"``, draw the set's styles and corridor
+        widths stratified instead of building by building, so that a small
+        set is not made of one style, or of narrow corridors only, by
+        chance: every block of ``len(styles)`` consecutive buildings holds
+        every style once, in an order drawn from ``random_state``; half of
+        the buildings (drawn from it) get wide corridors, whose factors take
+        one value in each of as many equal parts of
+        ``corridor_width_range``; the others keep 1. The buildings' other
+        draws stay theirs. The other varieties ignore it: their cycle
+        already holds every style once per block.
     random_state : int, RandomState instance or None, default=0
         Seeds the buildings; the default gives the same set every time.
     cache_dir : str or path-like, default=None
@@ -889,7 +907,7 @@ def make_buildings(
     >>> [g.name for g in make_buildings(2, styles=styles, **kwargs)]
     ['office-0-double_loaded', 'office-1-corridor']
     >>> [g.name for g in make_buildings(3, styles=["ring", "L", "T"],
-    ...                                 stratify_styles=True, **kwargs)]
+    ...                                 stratify=True, **kwargs)]
     ['office-0-T', 'office-1-ring', 'office-2-L']
 
     With a dataset cache, a second run loads the buildings the first made:
@@ -918,9 +936,12 @@ def make_buildings(
     seeds = rs.randint(_SEED_MAX, size=int(n_buildings)).tolist()
     # Drawn after the seeds, so that the seeds do not depend on it.
     stratified = None
-    if stratify_styles and variety == "realistic":
-        stratified = _stratified_styles(
-            n_buildings, ALL_BUILDING_STYLES if styles is None else styles, rs
+    if stratify and variety == "realistic":
+        stratified = _stratified_draws(
+            n_buildings,
+            ALL_BUILDING_STYLES if styles is None else styles,
+            corridor_width_range,
+            rs,
         )
     jobs = _plan_buildings(
         n_buildings,
