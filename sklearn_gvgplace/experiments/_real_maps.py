@@ -143,6 +143,12 @@ TRAINING_FURNITURE_RANGE = (0.1, 1.0)
 #: a corridor or a room changes from seed to seed (``docs/results.md``).
 TRAINING_CORRIDOR_WIDTH_RANGE = (1.0, 2.0)
 
+#: Whether the default recipe draws its synthetic buildings stratified
+#: (``stratify`` of :func:`~sklearn_gvgplace.datasets.make_buildings`):
+#: every style once in every eight buildings, half of them with wide
+#: corridors spread over :data:`TRAINING_CORRIDOR_WIDTH_RANGE`.
+TRAINING_STRATIFY = False
+
 
 def make_synthetic_training_set(
     n_buildings=None,
@@ -150,6 +156,7 @@ def make_synthetic_training_set(
     variety="default",
     furniture_range="default",
     corridor_width_range="default",
+    stratify="default",
     random_state=0,
     n_jobs=None,
     **kwargs,
@@ -172,6 +179,9 @@ def make_synthetic_training_set(
         ``corridor_width_range`` of ``make_buildings`` (used by the
         realistic variety); ``"default"`` means the recipe's
         (:data:`TRAINING_CORRIDOR_WIDTH_RANGE`).
+    stratify : bool or "default", default="default"
+        ``stratify`` of ``make_buildings`` (used by the realistic variety);
+        ``"default"`` means the recipe's (:data:`TRAINING_STRATIFY`).
     random_state : int, default=0
     n_jobs : int, default=None
         Parallel buildings.
@@ -192,11 +202,14 @@ def make_synthetic_training_set(
         furniture_range = TRAINING_FURNITURE_RANGE
     if isinstance(corridor_width_range, str) and corridor_width_range == "default":
         corridor_width_range = TRAINING_CORRIDOR_WIDTH_RANGE
+    if isinstance(stratify, str) and stratify == "default":
+        stratify = TRAINING_STRATIFY
     return make_buildings(
         n,
         variety=variety,
         furniture_range=furniture_range,
         corridor_width_range=corridor_width_range,
+        stratify=stratify,
         random_state=random_state,
         n_jobs=n_jobs,
         **kwargs,

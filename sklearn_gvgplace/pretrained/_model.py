@@ -155,6 +155,7 @@ def build_pretrained(
     from ..experiments import (
         TRAINING_CORRIDOR_WIDTH_RANGE,
         TRAINING_FURNITURE_RANGE,
+        TRAINING_STRATIFY,
         make_synthetic_training_set,
     )
     from ..experiments._generalization import fit_weighted
@@ -210,6 +211,7 @@ def build_pretrained(
                     "corridor_width_range", TRAINING_CORRIDOR_WIDTH_RANGE
                 )
             ),
+            "stratify": repr(synthetic_params.get("stratify", TRAINING_STRATIFY)),
             **{k: repr(v) for k, v in synthetic_params.items()},
         },
         "n_nodes": int(len(X)),

@@ -497,3 +497,30 @@ def test_training_set_uses_the_recipes_furniture_and_corridors():
         a.positions.shape != n.positions.shape or np.any(a.positions != n.positions)
         for a, n in zip(recipe, narrow)
     )
+
+
+def test_training_set_passes_the_recipes_stratification():
+    from sklearn_gvgplace.datasets import make_buildings
+    from sklearn_gvgplace.experiments import (
+        TRAINING_CORRIDOR_WIDTH_RANGE,
+        TRAINING_FURNITURE_RANGE,
+        TRAINING_STRATIFY,
+        make_synthetic_training_set,
+    )
+
+    kw = dict(scale=0.3, random_state=6)
+    ranges = dict(
+        furniture_range=TRAINING_FURNITURE_RANGE,
+        corridor_width_range=TRAINING_CORRIDOR_WIDTH_RANGE,
+    )
+    for stratify in (True, False):
+        recipe = make_synthetic_training_set(3, stratify=stratify, **kw)
+        direct = make_buildings(
+            3, variety="realistic", stratify=stratify, **ranges, **kw
+        )
+        assert [g.name for g in recipe] == [g.name for g in direct]
+        for a, b in zip(recipe, direct):
+            np.testing.assert_array_equal(a.positions, b.positions)
+    default = make_synthetic_training_set(3, **kw)
+    chosen = make_synthetic_training_set(3, stratify=TRAINING_STRATIFY, **kw)
+    assert [g.name for g in default] == [g.name for g in chosen]
