@@ -143,6 +143,11 @@ TRAINING_FURNITURE_RANGE = (0.1, 1.0)
 #: a corridor or a room changes from seed to seed (``docs/results.md``).
 TRAINING_CORRIDOR_WIDTH_RANGE = (1.0, 2.0)
 
+#: The styles of the default recipe's synthetic buildings (``styles`` of
+#: :func:`~sklearn_gvgplace.datasets.make_buildings`; None: all of
+#: :data:`~sklearn_gvgplace.datasets.ALL_BUILDING_STYLES`).
+TRAINING_STYLES = None
+
 #: Whether the default recipe draws its synthetic buildings stratified
 #: (``stratify`` of :func:`~sklearn_gvgplace.datasets.make_buildings`):
 #: every style once in every eight buildings, half of them with wide
@@ -156,6 +161,7 @@ def make_synthetic_training_set(
     variety="default",
     furniture_range="default",
     corridor_width_range="default",
+    styles="default",
     stratify="default",
     random_state=0,
     n_jobs=None,
@@ -179,6 +185,9 @@ def make_synthetic_training_set(
         ``corridor_width_range`` of ``make_buildings`` (used by the
         realistic variety); ``"default"`` means the recipe's
         (:data:`TRAINING_CORRIDOR_WIDTH_RANGE`).
+    styles : sequence of str, None or "default", default="default"
+        ``styles`` of ``make_buildings``; ``"default"`` means the recipe's
+        (:data:`TRAINING_STYLES`).
     stratify : bool or "default", default="default"
         ``stratify`` of ``make_buildings`` (used by the realistic variety);
         ``"default"`` means the recipe's (:data:`TRAINING_STRATIFY`).
@@ -202,6 +211,8 @@ def make_synthetic_training_set(
         furniture_range = TRAINING_FURNITURE_RANGE
     if isinstance(corridor_width_range, str) and corridor_width_range == "default":
         corridor_width_range = TRAINING_CORRIDOR_WIDTH_RANGE
+    if isinstance(styles, str) and styles == "default":
+        styles = TRAINING_STYLES
     if isinstance(stratify, str) and stratify == "default":
         stratify = TRAINING_STRATIFY
     return make_buildings(
@@ -209,6 +220,7 @@ def make_synthetic_training_set(
         variety=variety,
         furniture_range=furniture_range,
         corridor_width_range=corridor_width_range,
+        styles=styles,
         stratify=stratify,
         random_state=random_state,
         n_jobs=n_jobs,

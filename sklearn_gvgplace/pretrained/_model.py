@@ -156,6 +156,7 @@ def build_pretrained(
         TRAINING_CORRIDOR_WIDTH_RANGE,
         TRAINING_FURNITURE_RANGE,
         TRAINING_STRATIFY,
+        TRAINING_STYLES,
         make_synthetic_training_set,
     )
     from ..experiments._generalization import fit_weighted
@@ -211,6 +212,7 @@ def build_pretrained(
                     "corridor_width_range", TRAINING_CORRIDOR_WIDTH_RANGE
                 )
             ),
+            "styles": repr(synthetic_params.get("styles", TRAINING_STYLES)),
             "stratify": repr(synthetic_params.get("stratify", TRAINING_STRATIFY)),
             **{k: repr(v) for k, v in synthetic_params.items()},
         },

@@ -505,6 +505,7 @@ def test_training_set_passes_the_recipes_stratification():
         TRAINING_CORRIDOR_WIDTH_RANGE,
         TRAINING_FURNITURE_RANGE,
         TRAINING_STRATIFY,
+        TRAINING_STYLES,
         make_synthetic_training_set,
     )
 
@@ -522,5 +523,10 @@ def test_training_set_passes_the_recipes_stratification():
         for a, b in zip(recipe, direct):
             np.testing.assert_array_equal(a.positions, b.positions)
     default = make_synthetic_training_set(3, **kw)
-    chosen = make_synthetic_training_set(3, stratify=TRAINING_STRATIFY, **kw)
+    chosen = make_synthetic_training_set(
+        3, stratify=TRAINING_STRATIFY, styles=TRAINING_STYLES, **kw
+    )
     assert [g.name for g in default] == [g.name for g in chosen]
+    # The styles reach make_buildings: a set of one style is that style.
+    rings = make_synthetic_training_set(2, styles=["ring"], **kw)
+    assert [g.name for g in rings] == ["office-0-ring", "office-1-ring"]
