@@ -144,9 +144,21 @@ TRAINING_FURNITURE_RANGE = (0.1, 1.0)
 TRAINING_CORRIDOR_WIDTH_RANGE = (1.0, 2.0)
 
 #: The styles of the default recipe's synthetic buildings (``styles`` of
-#: :func:`~sklearn_gvgplace.datasets.make_buildings`; None: all of
-#: :data:`~sklearn_gvgplace.datasets.ALL_BUILDING_STYLES`).
-TRAINING_STYLES = None
+#: :func:`~sklearn_gvgplace.datasets.make_buildings`): every style but
+#: ``"open_plan"``. Over seven draws of the buildings, the draws with two
+#: open-plan buildings were the bad ones, and without them synthetic ->
+#: real rises from 85.5 to 88.1 % on the mean of the draws
+#: (``docs/results.md``). The draws with no open-plan building, seed 0's
+#: among them, are unchanged.
+TRAINING_STYLES = (
+    "corridor",
+    "loop",
+    "L",
+    "T",
+    "open_lab",
+    "ring",
+    "double_loaded",
+)
 
 #: Whether the default recipe draws its synthetic buildings stratified
 #: (``stratify`` of :func:`~sklearn_gvgplace.datasets.make_buildings`):

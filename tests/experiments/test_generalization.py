@@ -467,6 +467,7 @@ def test_training_set_uses_the_recipes_furniture_and_corridors():
     from sklearn_gvgplace.experiments import (
         TRAINING_CORRIDOR_WIDTH_RANGE,
         TRAINING_FURNITURE_RANGE,
+        TRAINING_STYLES,
         make_synthetic_training_set,
     )
 
@@ -477,11 +478,16 @@ def test_training_set_uses_the_recipes_furniture_and_corridors():
         variety="realistic",
         furniture_range=TRAINING_FURNITURE_RANGE,
         corridor_width_range=TRAINING_CORRIDOR_WIDTH_RANGE,
+        styles=TRAINING_STYLES,
         **kw,
     )
     generator = make_buildings(3, variety="realistic", **kw)
     own = make_synthetic_training_set(
-        3, furniture_range=(0.25, 3.0), corridor_width_range=(1, 1), **kw
+        3,
+        furniture_range=(0.25, 3.0),
+        corridor_width_range=(1, 1),
+        styles=None,
+        **kw,
     )
     for a, b, c, d in zip(recipe, light, generator, own):
         np.testing.assert_array_equal(a.positions, b.positions)
@@ -513,6 +519,7 @@ def test_training_set_passes_the_recipes_stratification():
     ranges = dict(
         furniture_range=TRAINING_FURNITURE_RANGE,
         corridor_width_range=TRAINING_CORRIDOR_WIDTH_RANGE,
+        styles=TRAINING_STYLES,
     )
     for stratify in (True, False):
         recipe = make_synthetic_training_set(3, stratify=stratify, **kw)

@@ -48,6 +48,8 @@ def test_pretrained_report_describes_the_training_data():
     assert report["parameters"]["fuse__room_shape_weight"] == "'nodes'"
     assert report["synthetic"]["furniture_range"] == "(0.1, 1.0)"
     assert report["synthetic"]["corridor_width_range"] == "(1.0, 2.0)"
+    assert "open_plan" not in report["synthetic"]["styles"]
+    assert report["synthetic"]["stratify"] == "False"
     # The recipe's protocol scores ship with it, each beside its majority rate.
     for per_protocol in report["protocols"].values():
         for scores in per_protocol.values():
@@ -201,3 +203,39 @@ def test_shipped_report_states_the_real_label_weight():
     if weight == 0:
         # Unlabelled real maps: every node of them counted as -1.
         assert all(set(m["labels"]) == {"-1"} for m in real)
+
+
+def test_shipped_model_was_trained_on_the_recipes_buildings():
+    # The recipe's draw of buildings, planned (not made): the shipped model
+    # must have been trained on exactly these; a change of the recipe's draw
+    # fails here until the model is rebuilt.
+    from sklearn.utils import check_random_state
+
+    from sklearn_gvgplace.datasets._synthetic._buildings import (
+        _SEED_MAX,
+        _plan_buildings,
+    )
+    from sklearn_gvgplace.experiments import (
+        DEFAULT_N_SYNTHETIC,
+        TRAINING_CORRIDOR_WIDTH_RANGE,
+        TRAINING_FURNITURE_RANGE,
+        TRAINING_STRATIFY,
+        TRAINING_STYLES,
+    )
+
+    report = pretrained_report()
+    assert not TRAINING_STRATIFY  # the plan below does not stratify
+    rs = check_random_state(report["random_state"])
+    seeds = rs.randint(_SEED_MAX, size=DEFAULT_N_SYNTHETIC).tolist()
+    jobs = _plan_buildings(
+        DEFAULT_N_SYNTHETIC,
+        seeds,
+        "realistic",
+        1.0,
+        {},
+        TRAINING_FURNITURE_RANGE,
+        TRAINING_CORRIDOR_WIDTH_RANGE,
+        TRAINING_STYLES,
+    )
+    shipped = [m for m in report["training_maps"] if m["kind"] == "synthetic"]
+    assert [m["name"] for m in shipped] == [params["name"] for _, params in jobs]
