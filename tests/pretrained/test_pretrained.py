@@ -209,14 +209,10 @@ def test_shipped_model_was_trained_on_the_recipes_buildings():
     # The recipe's draw of buildings, planned (not made): the shipped model
     # must have been trained on exactly these; a change of the recipe's draw
     # fails here until the model is rebuilt.
-    from sklearn.utils import check_random_state
-
-    from sklearn_gvgplace.datasets._synthetic._buildings import (
-        _SEED_MAX,
-        _plan_buildings,
-    )
+    from sklearn_gvgplace.datasets._synthetic._buildings import _plan_set
     from sklearn_gvgplace.experiments import (
         DEFAULT_N_SYNTHETIC,
+        DEFAULT_VARIETY,
         TRAINING_CORRIDOR_WIDTH_RANGE,
         TRAINING_FURNITURE_RANGE,
         TRAINING_STRATIFY,
@@ -224,18 +220,16 @@ def test_shipped_model_was_trained_on_the_recipes_buildings():
     )
 
     report = pretrained_report()
-    assert not TRAINING_STRATIFY  # the plan below does not stratify
-    rs = check_random_state(report["random_state"])
-    seeds = rs.randint(_SEED_MAX, size=DEFAULT_N_SYNTHETIC).tolist()
-    jobs = _plan_buildings(
+    jobs = _plan_set(
         DEFAULT_N_SYNTHETIC,
-        seeds,
-        "realistic",
+        DEFAULT_VARIETY,
         1.0,
         {},
         TRAINING_FURNITURE_RANGE,
         TRAINING_CORRIDOR_WIDTH_RANGE,
         TRAINING_STYLES,
+        TRAINING_STRATIFY,
+        report["random_state"],
     )
     shipped = [m for m in report["training_maps"] if m["kind"] == "synthetic"]
     assert [m["name"] for m in shipped] == [params["name"] for _, params in jobs]

@@ -687,6 +687,8 @@ def _plan_buildings(
     is a list of one (style, corridor-width factor) per building that
     overrides the drawn ones.
     """
+    if styles is None and variety != "realistic":
+        styles = ALL_BUILDING_STYLES if variety == "styles" else BUILDING_STYLES
     jobs = []
     for i, seed in enumerate(seeds):
         if variety == "realistic":
@@ -698,14 +700,49 @@ def _plan_buildings(
             elif styles is not None:
                 style = _restrict_style(style, styles, seed)
         else:
-            if styles is None:
-                styles = ALL_BUILDING_STYLES if variety == "styles" else BUILDING_STYLES
             style, params = styles[i % len(styles)], {"scale": scale}
         # What the caller passes wins over what the variety draws.
         params.update(kwargs)
         params.update(random_state=seed, name=f"office-{i}-{style}")
         jobs.append((style, params))
     return jobs
+
+
+def _plan_set(
+    n_buildings,
+    variety,
+    scale,
+    kwargs,
+    furniture_range,
+    corridor_width_range,
+    styles,
+    stratify,
+    random_state,
+):
+    """The (style, keyword arguments) of every building ``make_buildings``
+    makes with these (checked) arguments, without making any."""
+    rs = check_random_state(random_state)
+    seeds = rs.randint(_SEED_MAX, size=int(n_buildings)).tolist()
+    # Drawn after the seeds, so that the seeds do not depend on it.
+    stratified = None
+    if stratify and variety == "realistic":
+        stratified = _stratified_draws(
+            n_buildings,
+            ALL_BUILDING_STYLES if styles is None else styles,
+            corridor_width_range,
+            rs,
+        )
+    return _plan_buildings(
+        n_buildings,
+        seeds,
+        variety,
+        scale,
+        kwargs,
+        furniture_range,
+        corridor_width_range,
+        styles,
+        stratified,
+    )
 
 
 def _check_range(value, name, what, minimum, maximum=np.inf):
@@ -931,28 +968,16 @@ def make_buildings(
     corridor_width_range = _check_range(
         corridor_width_range, "corridor_width_range", "factors", 0.5, 3.0
     )
-    styles = _check_styles(styles)
-    rs = check_random_state(random_state)
-    seeds = rs.randint(_SEED_MAX, size=int(n_buildings)).tolist()
-    # Drawn after the seeds, so that the seeds do not depend on it.
-    stratified = None
-    if stratify and variety == "realistic":
-        stratified = _stratified_draws(
-            n_buildings,
-            ALL_BUILDING_STYLES if styles is None else styles,
-            corridor_width_range,
-            rs,
-        )
-    jobs = _plan_buildings(
+    jobs = _plan_set(
         n_buildings,
-        seeds,
         variety,
         scale,
         kwargs,
         furniture_range,
         corridor_width_range,
-        styles,
-        stratified,
+        _check_styles(styles),
+        stratify,
+        random_state,
     )
     if cache_dir is not None:
         cache = BuildingCache(cache_dir)
