@@ -128,11 +128,26 @@ def main(argv=None):
         "seeds the synthetic buildings and the scans' headings)",
     )
     parser.add_argument(
+        "--building-seed",
+        type=int,
+        default=None,
+        help="seed of the synthetic buildings' draw (default: --seed); with "
+        "--network-seed S --building-seed S and --seed 0, a run is member S "
+        "of SyntheticDrawEnsemble(random_state=0) on seed 0's maps",
+    )
+    parser.add_argument(
         "--n-seeds",
         type=int,
         default=1,
         help="make_gvg_pipeline(n_seeds=): networks of each kind from seeds "
         "s, s + 1, ..., s the network seed (the pipelines built on it)",
+    )
+    parser.add_argument(
+        "--n-draws",
+        type=int,
+        default=3,
+        help="draws of buildings of the 'draws' estimator (a "
+        "SyntheticDrawEnsemble, which draws its own buildings)",
     )
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--n-jobs", type=int, default=None, help="parallel fits")
@@ -151,6 +166,7 @@ def main(argv=None):
     maps = load_real_maps(args.data_dir, random_state=args.seed)
     variety = None if args.variety == "none" else args.variety
     synthetic = []
+    building_seed = args.seed if args.building_seed is None else args.building_seed
     n_drawn = args.synthetic
     if args.exclude_style and len(args.furniture_range or [None]) > 1:
         raise SystemExit("--exclude-style takes one --furniture-range at most")
@@ -165,7 +181,7 @@ def main(argv=None):
             n_drawn,
             variety=variety,
             scale=args.scale,
-            random_state=args.seed + j,
+            random_state=building_seed + j,
             doorway_depth=args.doorway_depth,
             **({} if args.styles is None else {"styles": args.styles}),
             **({"stratify": True} if args.stratify else {}),
@@ -205,6 +221,7 @@ def main(argv=None):
         params=json.loads(args.params),
         calibrate_cv=args.calibrate,
         n_seeds=args.n_seeds,
+        n_draws=args.n_draws,
     )
     print(f"estimators: {estimators}", file=sys.stderr)
     protocols = make_protocols(

@@ -48,6 +48,7 @@ SECTIONS = [
                     "make_paper_pipeline",
                 ],
             ),
+            ("Training on synthetic buildings", ["SyntheticDrawEnsemble"]),
             ("Saving models", ["save_model", "load_model", "read_metadata"]),
             (
                 "Evaluation",
@@ -151,6 +152,13 @@ SECTIONS = [
             ("Voting", ["SemiSupervisedVotingClassifier"]),
             ("Rooms", ["room_vote", "doorway_rule"]),
         ],
+    ),
+    (
+        "sklearn_gvgplace.ensemble",
+        "``sklearn_gvgplace.ensemble``: members trained on different buildings",
+        "Classifiers trained on different draws of synthetic buildings, "
+        "averaged. See :doc:`label_your_map`.",
+        [("Ensembles", ["SyntheticDrawEnsemble"])],
     ),
     (
         "sklearn_gvgplace.neural_network",

@@ -3,7 +3,8 @@
 One ``parametrize_with_checks`` and one table of expected failures, each with
 its reason. MultiLayerGVGTransformer takes a NodeTable (maps with their GVGs
 and scans), not an array, so of scikit-learn's checks it runs the ones about
-parameters and cloning, which need no data.
+parameters and cloning, which need no data; so does SyntheticDrawEnsemble,
+which stacks NodeTables with synthetic buildings.
 """
 
 import numpy as np
@@ -23,6 +24,7 @@ from sklearn_gvgplace import (
     GraphRegularizedSAEClassifier,
     LaserScanFeatures,
     MultiLayerGVGTransformer,
+    SyntheticDrawEnsemble,
 )
 from sklearn_gvgplace.baselines import LabeledOnlyClassifier
 from sklearn_gvgplace.calibration import MapCalibratedClassifierCV
@@ -122,7 +124,13 @@ def test_sklearn_compatible(estimator, check):
 
 def test_every_public_estimator_is_checked():
     import sklearn_gvgplace
-    from sklearn_gvgplace import baselines, calibration, fusion, semi_supervised
+    from sklearn_gvgplace import (
+        baselines,
+        calibration,
+        ensemble,
+        fusion,
+        semi_supervised,
+    )
 
     public = {
         obj
@@ -130,13 +138,17 @@ def test_every_public_estimator_is_checked():
             sklearn_gvgplace,
             baselines,
             calibration,
+            ensemble,
             fusion,
             semi_supervised,
         )
         for obj in (getattr(module, name) for name in module.__all__)
         if isinstance(obj, type) and hasattr(obj, "get_params")
     }
-    assert public == {type(est) for est in ESTIMATORS} | {MultiLayerGVGTransformer}
+    assert public == {type(est) for est in ESTIMATORS} | {
+        MultiLayerGVGTransformer,
+        SyntheticDrawEnsemble,
+    }
     assert set(EXPECTED_FAILED_CHECKS) <= public
 
 
@@ -149,6 +161,13 @@ def test_every_public_estimator_is_checked():
         check_set_params,
     ],
 )
-def test_gvg_transformer_parameter_checks(check):
-    trans = MultiLayerGVGTransformer(n_layers=2, n_jobs=2)
-    check(type(trans).__name__, trans)
+@pytest.mark.parametrize(
+    "estimator",
+    [
+        MultiLayerGVGTransformer(n_layers=2, n_jobs=2),
+        SyntheticDrawEnsemble(LogisticRegression(), n_draws=2, random_state=0),
+    ],
+    ids=lambda est: type(est).__name__,
+)
+def test_table_estimator_parameter_checks(estimator, check):
+    check(type(estimator).__name__, estimator)

@@ -339,16 +339,38 @@ def _real_map_weights(fold, X, real_map_weight):
     return map_sample_weight(X, range(len(fold.train)), real_map_weight)
 
 
+def _label_space_params(estimator):
+    """The ``label_space`` parameters of an estimator that draws its own
+    synthetic buildings (:class:`~sklearn_gvgplace.ensemble.SyntheticDrawEnsemble`,
+    also inside a wrapper); empty for the others."""
+    return [
+        key
+        for key in estimator.get_params(deep=True)
+        if key.rsplit("__", 1)[-1] == "label_space"
+    ]
+
+
 def _protocol_jobs(
     protocol, estimators, maps, synthetic, transductive, real_map_weight=1.0
 ):
     """One task per fold and estimator; a fold's table is built once, when
-    its first task is dispatched."""
+    its first task is dispatched. An estimator that draws its own buildings
+    gets the table without the run's buildings, and the fold's label space."""
     for fold in protocol.folds:
-        X, tests = _fold_table(fold, maps, synthetic, transductive)
-        weights = _real_map_weights(fold, X, real_map_weight)
+        tables = {}
         for estimator in estimators.values():
-            yield estimator, X, tests, weights
+            own = _label_space_params(estimator)
+            key = bool(own)
+            if key not in tables:
+                X, tests = _fold_table(
+                    fold, maps, () if own else synthetic, transductive
+                )
+                tables[key] = X, tests, _real_map_weights(fold, X, real_map_weight)
+            if own:
+                estimator = clone(estimator).set_params(
+                    **dict.fromkeys(own, fold.label_space)
+                )
+            yield (estimator, *tables[key])
 
 
 def _fit_predict(estimator, X, tests, sample_weight=None):
@@ -414,7 +436,12 @@ def run_protocols(
         From :func:`load_real_maps`.
     synthetic : sequence of PlaceGraph, default=()
         Synthetic buildings (paper classes) added, labelled, to every fold's
-        training data. The ``synthetic-real`` protocol needs at least one.
+        training data. The ``synthetic-real`` protocol needs at least one,
+        unless every estimator draws its own buildings: an estimator with a
+        ``label_space`` parameter (a
+        :class:`~sklearn_gvgplace.ensemble.SyntheticDrawEnsemble`, also
+        inside a wrapper) is fitted without them, its ``label_space`` set to
+        the fold's.
     transductive : bool, default=True
         Put the test maps, unlabelled, into training.
     progress : bool, default=False
@@ -449,9 +476,10 @@ def run_protocols(
     synthetic = list(synthetic)
     real_map_weight = check_map_weight(real_map_weight)
     out = {"protocols": [], "predictions": {}, "transductive": bool(transductive)}
+    draw_own = all(_label_space_params(est) for est in estimators.values())
     for protocol in protocols:
         for k, fold in enumerate(protocol.folds):
-            if not fold.train and not synthetic:
+            if not fold.train and not synthetic and not draw_own:
                 raise ValueError(
                     f"run_protocols: protocol {protocol.name!r} fold {k} has no "
                     "labelled map; pass synthetic buildings."
@@ -534,8 +562,23 @@ def _make_self_training(random_state=0, n_seeds=1):
     )
 
 
+def _make_draw_ensemble(random_state=0, n_seeds=1, n_draws=3):
+    from .._pipeline import make_gvg_pipeline
+    from ..ensemble import SyntheticDrawEnsemble
+
+    return SyntheticDrawEnsemble(
+        make_gvg_pipeline(n_seeds=n_seeds), n_draws=n_draws, random_state=random_state
+    )
+
+
 def protocol_estimators(
-    names=None, *, random_state=0, params=None, calibrate_cv=None, n_seeds=1
+    names=None,
+    *,
+    random_state=0,
+    params=None,
+    calibrate_cv=None,
+    n_seeds=1,
+    n_draws=3,
 ):
     """The estimators the protocols compare, by name.
 
@@ -549,7 +592,11 @@ def protocol_estimators(
         ``"self-training"`` (the default inside a
         :class:`~sklearn_gvgplace.semi_supervised.ClassBalancedSelfTrainingClassifier`:
         one round, half of each class's unlabelled nodes pseudo-labelled; its
-        parameters are ``estimator__<param>``), ``"SPCoGVG"``, ``"SVM"``,
+        parameters are ``estimator__<param>``), ``"draws"`` (the default in
+        a :class:`~sklearn_gvgplace.ensemble.SyntheticDrawEnsemble` of
+        ``n_draws`` draws of buildings: it draws its own, member ``k`` at
+        seed ``random_state + k``; its parameters are
+        ``estimator__<param>``), ``"SPCoGVG"``, ``"SVM"``,
         ``"AdaBoost"``. None: ``"default"``, ``"SPCoGVG"`` and ``"SVM"``.
     random_state : int, default=0
     params : dict, default=None
@@ -567,6 +614,8 @@ def protocol_estimators(
         estimators built on it (``"default"``, ``"ensemble"``,
         ``"self-training"``): networks of each kind from that many seeds.
         The others (the paper's pipeline, the baselines) are not changed.
+    n_draws : int, default=3
+        Draws of buildings of ``"draws"``.
 
     Returns
     -------
@@ -586,6 +635,7 @@ def protocol_estimators(
             make_gvg_pipeline, ensemble=True, fusion="confidence_tree", n_seeds=n_seeds
         ),
         "self-training": partial(_make_self_training, n_seeds=n_seeds),
+        "draws": partial(_make_draw_ensemble, n_seeds=n_seeds, n_draws=n_draws),
         "SPCoGVG": make_spcogvg_pipeline,
         "SVM": make_svm_pipeline,
         "AdaBoost": make_adaboost_pipeline,
