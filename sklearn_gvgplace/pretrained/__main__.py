@@ -28,6 +28,16 @@ def main(argv=None):
         "(default 0: the real maps take part unlabelled)",
     )
     build.add_argument("--seed", type=int, default=0)
+    build.add_argument(
+        "--n-draws",
+        type=int,
+        default=None,
+        help="an ensemble of that many draws of synthetic buildings "
+        "(SyntheticDrawEnsemble); default: one pipeline on one draw",
+    )
+    build.add_argument(
+        "--n-jobs", type=int, default=None, help="ensemble members in parallel"
+    )
     args = parser.parse_args(argv)
     if not Path(args.data_dir).is_dir():
         raise SystemExit(f"no data folder at {args.data_dir}")
@@ -37,6 +47,8 @@ def main(argv=None):
         exclude=args.exclude,
         real_label_weight=args.real_label_weight,
         random_state=args.seed,
+        n_draws=args.n_draws,
+        n_jobs=args.n_jobs,
         progress=True,
     )
     print(

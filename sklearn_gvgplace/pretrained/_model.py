@@ -100,9 +100,11 @@ def build_pretrained(
     *,
     n_synthetic=None,
     variety="default",
+    n_draws=None,
     exclude=(),
     real_label_weight=0.0,
     random_state=0,
+    n_jobs=None,
     progress=False,
     **synthetic_params,
 ):
@@ -127,6 +129,11 @@ def build_pretrained(
         Synthetic buildings; None: the recipe's.
     variety : str, default="default"
         Their variety; ``"default"``: the recipe's.
+    n_draws : int, default=None
+        None: one pipeline, on one draw of buildings (the shipped model).
+        An int: a :class:`~sklearn_gvgplace.ensemble.SyntheticDrawEnsemble`
+        of that many draws, each member the recipe at seed
+        ``random_state + k`` (member 0 is the single pipeline's fit).
     exclude : iterable of str, default=()
         Real maps or buildings left out (see :func:`pretrained_training_maps`).
     real_label_weight : float, default=0.0
@@ -139,6 +146,9 @@ def build_pretrained(
         ablation "The other buildings' labels"); 1 is the earlier recipe,
         with the real labels.
     random_state : int, default=0
+    n_jobs : int, default=None
+        The ensemble's members fitted in parallel (``n_draws``); the files
+        do not depend on it.
     progress : bool, default=False
     **synthetic_params : dict
         Further arguments of ``make_buildings`` (``scale``, ...), for small
@@ -146,12 +156,13 @@ def build_pretrained(
 
     Returns
     -------
-    model : Pipeline
-        The fitted pipeline.
+    model : Pipeline or SyntheticDrawEnsemble
+        The fitted model.
     report : dict
         What it was trained on, its parameters and the fit time.
     """
     from .. import __version__, make_gvg_pipeline
+    from ..ensemble import SyntheticDrawEnsemble
     from ..experiments import (
         TRAINING_CORRIDOR_WIDTH_RANGE,
         TRAINING_FURNITURE_RANGE,
@@ -163,46 +174,83 @@ def build_pretrained(
     from ..persistence import save_model
 
     start = time.perf_counter()
-    synthetic = make_synthetic_training_set(
-        n_synthetic, variety=variety, random_state=random_state, **synthetic_params
-    )
     real = pretrained_training_maps(
         data_dir, exclude=exclude, random_state=random_state
     )
-    graphs, X, sample_weight = pretrained_training_table(
-        synthetic, real, real_label_weight=real_label_weight
-    )
-    # The networks train on one torch thread (their default), so the weights
-    # do not depend on the machine's core count.
-    model = make_gvg_pipeline(random_state=random_state)
-    if progress:
-        print(f"fitting on {len(graphs)} maps, {len(X)} nodes ...", flush=True)
-    fit_weighted(model, X, X.labels, sample_weight)
+    if n_draws is None:
+        draws = [
+            make_synthetic_training_set(
+                n_synthetic,
+                variety=variety,
+                random_state=random_state,
+                **synthetic_params,
+            )
+        ]
+        graphs, X, sample_weight = pretrained_training_table(
+            draws[0], real, real_label_weight=real_label_weight
+        )
+        # The networks train on one torch thread (their default), so the
+        # weights do not depend on the machine's core count.
+        model = make_gvg_pipeline(random_state=random_state)
+        if progress:
+            print(f"fitting on {len(graphs)} maps, {len(X)} nodes ...", flush=True)
+        fit_weighted(model, X, X.labels, sample_weight)
+        member = model
+    else:
+        # The real maps' table; each member puts its own buildings before it.
+        graphs, X, sample_weight = pretrained_training_table(
+            [], real, real_label_weight=real_label_weight
+        )
+        model = SyntheticDrawEnsemble(
+            n_draws=n_draws,
+            n_buildings=n_synthetic,
+            building_params={"variety": variety, **synthetic_params},
+            random_state=random_state,
+            n_jobs=n_jobs,
+        )
+        if progress:
+            print(
+                f"fitting {n_draws} members on their buildings and {len(graphs)} "
+                f"real maps, {len(X)} nodes ...",
+                flush=True,
+            )
+        fit_weighted(model, X, X.labels, sample_weight)
+        draws = [
+            make_synthetic_training_set(
+                n_synthetic, variety=variety, random_state=seed, **synthetic_params
+            )
+            for seed in model.draw_seeds_
+        ]
+        member = model.estimators_[0]
     fit_time = time.perf_counter() - start
     _zero_durations(model)
+    synthetic_maps = [
+        {**_map_entry(g, "synthetic"), **({} if n_draws is None else {"draw": k})}
+        for k, buildings in enumerate(draws)
+        for g in buildings
+    ]
+    real_maps = [_map_entry(g, "real") for g in graphs[len(graphs) - len(real) :]]
     report = {
         "package_version": __version__,
-        "recipe": "make_gvg_pipeline() defaults",
+        "recipe": (
+            "make_gvg_pipeline() defaults"
+            if n_draws is None
+            else f"SyntheticDrawEnsemble(n_draws={n_draws}) of make_gvg_pipeline() "
+            "defaults"
+        ),
         "parameters": {
             k: repr(v)
-            for k, v in model.get_params(deep=True).items()
+            for k, v in member.get_params(deep=True).items()
             if "__" in k and not hasattr(v, "get_params")
         },
         "random_state": random_state,
+        "n_draws": n_draws,
         "classes": {int(k): v for k, v in _class_names().items()},
-        "training_maps": [
-            {
-                "name": g.name,
-                "kind": "synthetic" if i < len(synthetic) else "real",
-                "nodes": int(g.n_nodes),
-                "labels": {int(k): int(v) for k, v in g.class_counts().items()},
-            }
-            for i, g in enumerate(graphs)
-        ],
+        "training_maps": synthetic_maps + real_maps,
         "excluded": list(exclude),
         "real_label_weight": float(real_label_weight),
         "synthetic": {
-            "n_buildings": len(synthetic),
+            "n_buildings": len(draws[0]),
             "variety": variety,
             "furniture_range": repr(
                 synthetic_params.get("furniture_range", TRAINING_FURNITURE_RANGE)
@@ -216,7 +264,7 @@ def build_pretrained(
             "stratify": repr(synthetic_params.get("stratify", TRAINING_STRATIFY)),
             **{k: repr(v) for k, v in synthetic_params.items()},
         },
-        "n_nodes": int(len(X)),
+        "n_nodes": sum(m["nodes"] for m in synthetic_maps + real_maps),
         "fit_time_s": round(fit_time, 1),
     }
     out = Path(out)
@@ -231,6 +279,15 @@ def build_pretrained(
         json.dumps(report, indent=1) + "\n"
     )
     return model, report
+
+
+def _map_entry(graph, kind):
+    return {
+        "name": graph.name,
+        "kind": kind,
+        "nodes": int(graph.n_nodes),
+        "labels": {int(k): int(v) for k, v in graph.class_counts().items()},
+    }
 
 
 def _zero_durations(model):

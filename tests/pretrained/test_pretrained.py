@@ -233,3 +233,47 @@ def test_shipped_model_was_trained_on_the_recipes_buildings():
     )
     shipped = [m for m in report["training_maps"] if m["kind"] == "synthetic"]
     assert [m["name"] for m in shipped] == [params["name"] for _, params in jobs]
+
+
+@pytest.mark.slow
+def test_ensemble_build_member_zero_is_the_single_build(tmp_path, monkeypatch):
+    # One tiny "real" map stands in for ../shared/data, and a small pipeline
+    # for the recipe's (whose builds test_build_is_reproducible_bit_for_bit
+    # runs): what is tested here is how the ensemble is built and saved.
+    import functools
+
+    import sklearn_gvgplace
+    from sklearn_gvgplace import _pipeline
+    from sklearn_gvgplace.pretrained import _model
+
+    real = make_office_building("loop", scale=0.3, random_state=6, name="real")
+    monkeypatch.setattr(_model, "pretrained_training_maps", lambda *a, **k: [real])
+    small = functools.partial(
+        _pipeline.make_gvg_pipeline,
+        n_layers=2,
+        hidden_layer_sizes=(16,),
+        pretrain_epochs=2,
+        finetune_epochs=4,
+    )
+    monkeypatch.setattr(_pipeline, "make_gvg_pipeline", small)
+    monkeypatch.setattr(sklearn_gvgplace, "make_gvg_pipeline", small)
+    kw = dict(n_synthetic=1, variety=None, scale=0.3, random_state=3)
+    single, _ = build_pretrained(tmp_path / "one.safetensors", tmp_path, **kw)
+    ensemble, report = build_pretrained(
+        tmp_path / "two.safetensors", tmp_path, n_draws=2, n_jobs=2, **kw
+    )
+    assert ensemble.draw_seeds_ == [3, 4]
+    assert report["n_draws"] == 2 and "SyntheticDrawEnsemble" in report["recipe"]
+    kinds = [(m["kind"], m.get("draw")) for m in report["training_maps"]]
+    assert kinds == [("synthetic", 0), ("synthetic", 1), ("real", None)]
+    # The real map takes part unlabelled, in every member.
+    assert report["training_maps"][-1]["labels"] == {-1: real.n_nodes}
+    g = make_office_building("corridor", scale=0.3, random_state=4)
+    X = NodeTable.from_graphs([g])
+    assert ensemble.estimators_[0].get_params()["gvg__n_layers"] == 2
+    # Member 0 is the single pipeline's fit, bit for bit.
+    np.testing.assert_array_equal(
+        ensemble.estimators_[0].predict_proba(X), single.predict_proba(X)
+    )
+    loaded = load_model(tmp_path / "two.safetensors")
+    np.testing.assert_array_equal(loaded.predict_proba(X), ensemble.predict_proba(X))
