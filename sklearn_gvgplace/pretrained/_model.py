@@ -411,8 +411,11 @@ def adapt_to_map(
 
     Parameters
     ----------
-    model : Pipeline
-        An estimator to clone (its parameters are kept, its fit is not).
+    model : Pipeline or SyntheticDrawEnsemble
+        An estimator to clone (its parameters are kept, its fit is not). A
+        :class:`~sklearn_gvgplace.ensemble.SyntheticDrawEnsemble` draws its
+        own buildings, one set per member, and is fitted on ``graphs``
+        alone.
     graphs : list of PlaceGraph
         The user's maps.
     n_synthetic : int, default=None
@@ -431,12 +434,24 @@ def adapt_to_map(
     from sklearn.base import clone
 
     from .._graph import NodeTable
+    from ..ensemble import SyntheticDrawEnsemble
     from ..experiments import make_synthetic_training_set
 
+    user = [g.with_labels(np.full(g.n_nodes, -1)) for g in graphs]
+    if isinstance(model, SyntheticDrawEnsemble):
+        # It draws its own buildings, one set per member.
+        adapted = clone(model).set_params(
+            n_buildings=n_synthetic,
+            building_params={**(model.building_params or {}), **synthetic_params},
+            random_state=random_state,
+        )
+        X = NodeTable.from_graphs(user)
+        adapted.fit(X, X.labels)
+        pred = np.asarray(adapted.predict(X))
+        return [pred[X.map_ids == i] for i in range(len(user))], adapted
     synthetic = make_synthetic_training_set(
         n_synthetic, random_state=random_state, **synthetic_params
     )
-    user = [g.with_labels(np.full(g.n_nodes, -1)) for g in graphs]
     X = NodeTable.from_graphs(synthetic + user)
     adapted = clone(model).fit(X, X.labels)
     pred = np.asarray(adapted.predict(X))

@@ -284,3 +284,18 @@ def test_bad_input_gets_a_clear_error(two_maps):
             clone(ens).set_params(**bad).fit(X, X.labels)
     with pytest.raises(TypeError, match="unexpected keyword|got an unexpected"):
         clone(ens).set_params(building_params={"colour": "red"}).fit(X, X.labels)
+
+
+def test_adapting_a_draw_ensemble_to_a_map_lets_it_draw_its_buildings(two_maps):
+    from sklearn_gvgplace.pretrained import adapt_to_map
+
+    a, _ = two_maps
+    ens = SyntheticDrawEnsemble(_TableSpy(), n_draws=2, random_state=0)
+    (labels,), adapted = adapt_to_map(ens, [a], n_synthetic=1, random_state=4, **SMALL)
+    assert adapted is not ens and adapted.draw_seeds_ == [4, 5]
+    assert labels.shape == (a.n_nodes,)
+    for member, seed in zip(adapted.estimators_, (4, 5)):
+        (building,) = make_synthetic_training_set(1, random_state=seed, **SMALL)
+        # Its own building, then the map, every label of it dropped.
+        assert set(member.seen_["maps"]) == {building.name, a.name}
+        assert (member.seen_["y"][building.n_nodes :] == -1).all()
