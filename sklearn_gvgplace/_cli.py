@@ -211,6 +211,8 @@ def _cmd_experiment(args):
 def _cmd_benchmark(args):
     from . import experiments as ex
 
+    if args.n_draws < 1:
+        raise SystemExit(f"gvgplace: --n-draws must be >= 1, got {args.n_draws}.")
     started, out = _start(args)
     data_dir = Path(args.data_dir)
     if not data_dir.is_dir():
@@ -233,7 +235,10 @@ def _cmd_benchmark(args):
         + ", ".join(p.name for p in protocols),
     )
     estimators = ex.protocol_estimators(
-        args.estimators, random_state=args.seed, calibrate_cv=args.calibrate
+        args.estimators,
+        random_state=args.seed,
+        calibrate_cv=args.calibrate,
+        n_draws=args.n_draws,
     )
     results = ex.run_protocols(
         estimators,
@@ -265,6 +270,7 @@ def _cmd_benchmark(args):
             "transductive": not args.inductive,
             "real_labels": not args.unlabel_real,
             "calibrate": args.calibrate,
+            "n_draws": args.n_draws,
             "seed": args.seed,
         },
         "calibration": calibration,
@@ -526,7 +532,15 @@ def _parser():
         "--estimators",
         nargs="*",
         default=None,
-        help="among default, paper, SPCoGVG, SVM, AdaBoost",
+        help="among default, paper, ensemble, self-training, draws, SPCoGVG, "
+        "SVM, AdaBoost",
+    )
+    bench.add_argument(
+        "--n-draws",
+        type=int,
+        default=3,
+        help="draws of synthetic buildings of the 'draws' estimator (a "
+        "SyntheticDrawEnsemble: it draws its own, --synthetic does not change it)",
     )
     bench.add_argument(
         "--synthetic",

@@ -171,6 +171,20 @@ def test_benchmark_unlabel_real_trains_on_no_real_label(tmp_path, monkeypatch):
     for fold in seen["folds"]:
         assert fold.train == [] and len(fold.unlabelled) == 2
 
+    # The draw ensemble takes its number of draws from the command line.
+    def run_draws(estimators, protocols, maps, **kwargs):
+        seen["draws"] = estimators["draws"]
+        raise Stop
+
+    monkeypatch.setattr(experiments, "run_protocols", run_draws)
+    draws = ["benchmark", "--data-dir", str(DATA), "--protocols", "ipa-lobo"]
+    draws += ["--estimators", "draws", "--quiet", "--n-draws", "5"]
+    with pytest.raises(Stop):
+        main([*draws, "--out", str(tmp_path / "c")])
+    assert seen["draws"].n_draws == 5 and seen["draws"].random_state == 0
+    with pytest.raises(SystemExit, match="--n-draws must be >= 1"):
+        main([*draws[:-1], "0", "--out", str(tmp_path / "d")])
+
 
 def test_experiment_trains_on_the_paper_maps(tmp_path, monkeypatch, capsys):
     from sklearn_gvgplace import experiments
