@@ -58,6 +58,17 @@ def _torch_threads(n_threads):
         torch.set_num_threads(previous)
 
 
+def _same_weights(a, b):
+    """Whether two modules hold the same tensors, name for name."""
+    sa, sb = a.state_dict(), b.state_dict()
+    return sa.keys() == sb.keys() and all(
+        sa[k].shape == sb[k].shape
+        and sa[k].dtype == sb[k].dtype
+        and torch.equal(sa[k], sb[k])
+        for k in sa
+    )
+
+
 def _fixed_layer(R, max_range, sort=True):
     """The fixed, non-trainable first layer of the network (Figure 6).
 
@@ -537,6 +548,25 @@ class GraphRegularizedSAEClassifier(
     def _dataset(self, F, targets, dtype):
         X = torch.as_tensor(F, dtype=dtype, device=self.device)
         return RowDataset(X, targets)
+
+    def __setstate__(self, state):
+        super().__setstate__(state)
+        # The fitted net's ``module`` parameter is its ``module_``, one object;
+        # skorch pickles the two apart (``module_`` with the optimiser's
+        # references, through torch), so a copy (deepcopy, a joblib worker's
+        # result) would hold the weights twice, in memory and in a saved
+        # model file. Joined again, a copy saves the same bytes as the fit.
+        net = state.get("net_")
+        module = getattr(net, "module", None)
+        fitted = getattr(net, "module_", None)
+        if (
+            isinstance(module, torch.nn.Module)
+            and isinstance(fitted, torch.nn.Module)
+            and module is not fitted
+            and type(module) is type(fitted)
+            and _same_weights(module, fitted)
+        ):
+            vars(net)["module"] = fitted
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y, graph=None, sample_weight=None):

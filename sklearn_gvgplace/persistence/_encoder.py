@@ -223,7 +223,10 @@ class Encoder:
 
     def _attributes(self, state, path, depth):
         out = {}
-        for key, v in state.items():
+        # Sorted: the file describes the object, not the order in which its
+        # attributes were set (a copy from a joblib worker, unpickled by
+        # skorch, sets its net's in another order).
+        for key, v in sorted(state.items(), key=lambda item: str(item[0])):
             if not (isinstance(key, str) and _IDENTIFIER.match(key)) or (
                 key.startswith("__") and key.endswith("__")
             ):

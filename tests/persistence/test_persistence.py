@@ -1,6 +1,7 @@
 """Safe persistence: round trips, refusal of pickles, fuzzed and tampered files."""
 
 import contextlib
+import copy
 import json
 import os
 import pickle
@@ -322,6 +323,34 @@ def test_saved_size_of_small_pipeline(tmp_path, buildings, gvg_pipeline):
     svm = tmp_path / "svm.st"
     save_model(make_svm_pipeline().fit(X, y), svm)
     assert svm.stat().st_size < 200_000
+
+
+def _copied_in_a_worker(model):
+    return joblib.Parallel(n_jobs=2)(joblib.delayed(copy.copy)(model) for _ in [0])[0]
+
+
+@pytest.mark.parametrize(
+    "copy_model",
+    [lambda m: pickle.loads(pickle.dumps(m)), copy.deepcopy, _copied_in_a_worker],
+    ids=["pickle", "deepcopy", "joblib-worker"],
+)
+def test_a_copy_saves_the_same_bytes(tmp_path, buildings, gvg_pipeline, copy_model):
+    # skorch pickles a fitted net's ``module`` apart from its ``module_``: a
+    # copy that kept them apart would store every weight twice, and one whose
+    # attributes came back in another order would write another file.
+    X, _ = buildings
+    original, copied = tmp_path / "original.st", tmp_path / "copy.st"
+    save_model(gvg_pipeline, original)
+    twin = copy_model(gvg_pipeline)
+    save_model(twin, copied)
+    assert copied.read_bytes() == original.read_bytes()
+    _assert_same_predictions(gvg_pipeline, twin, X)
+    nets = [
+        m.net_
+        for vote in twin.named_steps["fuse"].estimators_
+        for m in vote.estimators_
+    ]
+    assert all(net.module is net.module_ for net in nets)
 
 
 # ---------------------------------------------------------------------------
