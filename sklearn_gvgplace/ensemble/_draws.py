@@ -156,6 +156,12 @@ class SyntheticDrawEnsemble(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
     the same (the default's :class:`~sklearn_gvgplace.MultiLayerGVGTransformer`),
     ``predict_proba`` builds the layers once for every member.
 
+    Averaging removes the risk of one bad draw, not the gap to the best
+    one: on the four cross-building protocols of
+    :mod:`sklearn_gvgplace.experiments`, five draws voted 87.4 %, the mean
+    of the five members alone (83.1 to 90.4 %), because the draws err on
+    the same nodes (``docs/results.md``, "Averaging the draws, end to end").
+
     Examples
     --------
     >>> import numpy as np
