@@ -1,5 +1,6 @@
 """Helpers of the scripts that re-score stored protocol runs without refitting
-(``average_runs.py``, ``smooth_runs.py``, ``compare_fusion.py``)."""
+(``average_runs.py``, ``smooth_runs.py``, ``compare_fusion.py``,
+``vote_protocol_runs.py``, ``draw_ensemble_runs.py``)."""
 
 import json
 from pathlib import Path
@@ -39,6 +40,20 @@ def load_run(spec, default="default"):
 def probability_key(protocol, row, estimator):
     """Key of a test map's stored probabilities in a run's ``probabilities``."""
     return f"{protocol}|{row['fold']}|{estimator}|{row['map']}"
+
+
+def soft_vote(stored, key, n_nodes):
+    """The mean of several runs' stored probabilities of one test map
+    (``stored``: their ``{"classes", "proba"}`` entries under ``key``), and
+    its classes; a clear error when the runs' classes or node counts differ
+    from each other or from the map's ``n_nodes``."""
+    classes = stored[0]["classes"]
+    if any(s["classes"] != classes for s in stored):
+        raise SystemExit(f"{key}: the runs' classes differ")
+    proba = np.mean([np.asarray(s["proba"]) for s in stored], axis=0)
+    if len(proba) != n_nodes:
+        raise SystemExit(f"{key}: {len(proba)} stored nodes, the map has {n_nodes}")
+    return proba, np.asarray(classes)
 
 
 def rescored_row(row, scores, estimator):

@@ -25,10 +25,9 @@ import json
 from pathlib import Path
 
 import numpy as np
+from _run_files import DEFAULT_DATA, soft_vote
 
 from sklearn_gvgplace.experiments import load_real_maps
-
-DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
 
 def _probabilities(path, estimator):
@@ -37,7 +36,7 @@ def _probabilities(path, estimator):
     for key, value in results.get("probabilities", {}).items():
         protocol, _, name, test_map = key.split("|", 3)
         if protocol == "synthetic-real" and name == estimator:
-            out[test_map] = (value["classes"], np.asarray(value["proba"]))
+            out[test_map] = value
     if not out:
         raise SystemExit(f"{path}: no synthetic-real probabilities of {estimator!r}")
     return out
@@ -45,15 +44,8 @@ def _probabilities(path, estimator):
 
 def vote(members, test_map, labels):
     """Accuracy of the mean of the members' probabilities on one map."""
-    classes = members[0][test_map][0]
-    if any(m[test_map][0] != classes for m in members):
-        raise SystemExit(f"{test_map}: the runs' classes differ")
-    proba = np.mean([m[test_map][1] for m in members], axis=0)
-    if len(proba) != len(labels):
-        raise SystemExit(
-            f"{test_map}: {len(proba)} stored nodes, map has {len(labels)}"
-        )
-    predicted = np.asarray(classes)[proba.argmax(axis=1)]
+    proba, classes = soft_vote([m[test_map] for m in members], test_map, len(labels))
+    predicted = classes[proba.argmax(axis=1)]
     known = labels != -1
     return float(np.mean(predicted[known] == labels[known]))
 

@@ -29,14 +29,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from _run_files import DEFAULT_DATA, probability_key, soft_vote
 
 from sklearn_gvgplace.experiments import (
     format_protocol_tables,
     load_real_maps,
     score_map,
 )
-
-DEFAULT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
 
 def vote_runs(runs, maps, name=None):
@@ -66,22 +65,14 @@ def vote_runs(runs, maps, name=None):
     for protocol in first["protocols"]:
         rows = []
         for row in protocol["rows"]:
-            key = f"{row['protocol']}|{row['fold']}|{row['estimator']}|{row['map']}"
+            key = probability_key(row["protocol"], row, row["estimator"])
             if key not in shared:
                 continue
-            classes = runs[0]["probabilities"][key]["classes"]
-            if any(run["probabilities"][key]["classes"] != classes for run in runs):
-                raise SystemExit(f"{key}: the runs' classes differ")
-            proba = np.mean(
-                [np.asarray(run["probabilities"][key]["proba"]) for run in runs],
-                axis=0,
-            )
             labels = np.asarray(maps[row["map"]].labels)
-            if len(proba) != len(labels):
-                raise SystemExit(
-                    f"{key}: {len(proba)} stored nodes, the map has {len(labels)}"
-                )
-            predicted = np.asarray(classes)[proba.argmax(axis=1)]
+            proba, classes = soft_vote(
+                [run["probabilities"][key] for run in runs], key, len(labels)
+            )
+            predicted = classes[proba.argmax(axis=1)]
             index = (row["protocol"], row["fold"], row["estimator"], row["map"])
             members = [rows[index] for rows in rows_of]
             scores = score_map(labels, predicted, classes=row["classes"])
@@ -100,11 +91,11 @@ def vote_runs(runs, maps, name=None):
                     "fit_time": float(sum(m["fit_time"] for m in members)),
                 }
             )
-            vote_key = f"{row['protocol']}|{row['fold']}|{label}|{row['map']}"
+            vote_key = probability_key(row["protocol"], row, label)
             out["predictions"][vote_key] = predicted.tolist()
             out["confidences"][vote_key] = proba.max(axis=1).tolist()
             out["probabilities"][vote_key] = {
-                "classes": classes,
+                "classes": classes.tolist(),
                 "proba": np.round(proba, 6).tolist(),
             }
         if rows:
