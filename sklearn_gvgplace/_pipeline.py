@@ -26,6 +26,7 @@ def make_gvg_pipeline(
     room_door_width=0.9,
     room_shape=0.5,
     room_shape_weight="nodes",
+    room_topology=False,
     doorway_class=4,
     n_seeds=1,
     random_state=None,
@@ -129,6 +130,11 @@ def make_gvg_pipeline(
         its labelled nodes when the classifier of the rooms' shapes is
         fitted (``"rooms"``: one each, the recipe of before, which let the
         slivers between furniture outweigh the whole rooms).
+    room_topology : bool, default=False
+        ``room_topology`` of the transformer: the classifier of the rooms'
+        shapes also sees where each room lies among the rooms it touches
+        (:func:`~sklearn_gvgplace.gvg.room_topology`). Measured on the
+        protocols in ``docs/results.md``; off by default.
     doorway_class : int, str or None, default=4
         ``doorway_class`` of the fuser: when the training labels have this
         class, a node in a narrow passage where rooms of different labels
@@ -231,6 +237,7 @@ def make_gvg_pipeline(
                         if room_vote > 0 or doorway_class is not None
                         else None
                     ),
+                    room_topology=room_topology,
                     n_jobs=n_jobs,
                 ),
             ),

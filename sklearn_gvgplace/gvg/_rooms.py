@@ -10,11 +10,16 @@ from ._extract import _clearance_map
 
 __all__ = [
     "ROOM_SHAPE_FEATURES",
+    "ROOM_TOPOLOGY_FEATURES",
     "node_doorways",
     "node_rooms",
     "room_shapes",
+    "room_topology",
     "segment_rooms",
 ]
+
+# Rooms of a map above which room_topology samples the betweenness' sources.
+_EXACT_BETWEENNESS_ROOMS = 500
 
 # Clearance levels, in metres, at which the free space is cut into pieces.
 _LEVEL_STEP = 0.1
@@ -449,3 +454,109 @@ def _room_shapes(rooms, clearance, res):
             np.log(minor),
         )
     return shapes
+
+
+#: Names of the columns of :func:`room_topology`.
+ROOM_TOPOLOGY_FEATURES = (
+    "log_neighbours",
+    "betweenness",
+    "betweenness_rank",
+)
+
+
+def room_topology(rooms):
+    """Where each room of a map lies in the graph of the rooms that touch.
+
+    What a room's place among the others says of what it is, whatever the
+    building's size: a corridor touches many rooms and lies on the way
+    between them, an office or a lab touches one or two and lies on no
+    one's way. Two rooms touch when cells of theirs are side by side (in a
+    segmentation by :func:`segment_rooms` they meet in the doorway). One row
+    per room, with the columns of :data:`ROOM_TOPOLOGY_FEATURES`:
+
+    - ``log_neighbours``: ``log(1 + k)`` for a room that touches k others;
+    - ``betweenness``: the share of shortest paths between two other rooms
+      of the map that pass through it (normalised betweenness centrality;
+      on maps of more than 500 rooms estimated from 500 source rooms drawn
+      with a fixed seed, so the result is deterministic);
+    - ``betweenness_rank``: its betweenness ranked among the map's rooms,
+      from 0 (the least) to 1 (the most), ties sharing their mean rank: the
+      same scale on every map.
+
+    Parameters
+    ----------
+    rooms : ndarray of shape (n_rows, n_cols)
+        A segmentation of a map's grid (:func:`segment_rooms`): 0 for no
+        room, rooms numbered from 1.
+
+    Returns
+    -------
+    topology : ndarray of shape (rooms.max(), 3)
+        Row ``k`` describes room ``k + 1``; a number without cells gets a
+        row of zeros.
+
+    See Also
+    --------
+    room_shapes : what the rooms' outlines say.
+    sklearn_gvgplace.MultiLayerGVGTransformer : ``room_topology=True``
+        appends these columns to the rooms' shapes.
+
+    Examples
+    --------
+    A 1.5 m x 12 m corridor with three 4 m x 4 m offices along it:
+
+    >>> import numpy as np
+    >>> from sklearn_gvgplace import OccupancyGrid
+    >>> from sklearn_gvgplace.gvg import room_topology, segment_rooms
+    >>> occ = np.ones((120, 250), dtype=bool)
+    >>> occ[5:35, 5:245] = False                 # the corridor
+    >>> for x in (10, 90, 170):
+    ...     occ[36:116, x:x + 70] = False        # an office
+    ...     occ[35, x + 30:x + 46] = False       # its door
+    >>> rooms = segment_rooms(OccupancyGrid.from_occupied(occ, resolution=0.05))
+    >>> corridor = rooms[20, 120] - 1
+    >>> topology = room_topology(rooms)
+    >>> np.expm1(topology[:, 0]).round().astype(int).tolist()  # rooms touched
+    [3, 1, 1, 1]
+    >>> bool(topology[:, 2].argmax() == corridor)  # the corridor ranks first
+    True
+    """
+    rooms = np.asarray(rooms)
+    if rooms.ndim != 2 or not np.issubdtype(rooms.dtype, np.integer):
+        raise ValueError(
+            "room_topology: rooms must be a 2-D integer array (a segmentation "
+            f"of a grid), got {rooms.dtype} of shape {rooms.shape}."
+        )
+    return _room_topology(rooms)
+
+
+def _room_topology(rooms):
+    """:func:`room_topology` of a checked segmentation."""
+    import networkx as nx
+    from scipy.stats import rankdata
+
+    n_rooms = int(rooms.max(initial=0))
+    out = np.zeros((n_rooms, len(ROOM_TOPOLOGY_FEATURES)))
+    if n_rooms == 0:
+        return out
+    pairs = []
+    for a, b in ((rooms[:-1], rooms[1:]), (rooms[:, :-1], rooms[:, 1:])):
+        meet = (a > 0) & (b > 0) & (a != b)
+        pairs.append(np.sort(np.stack([a[meet], b[meet]], axis=1), axis=1))
+    edges = np.unique(np.concatenate(pairs), axis=0) - 1
+    present = np.zeros(n_rooms, dtype=bool)
+    present[np.unique(rooms[rooms > 0]) - 1] = True
+    graph = nx.Graph()
+    graph.add_nodes_from(np.flatnonzero(present).tolist())
+    graph.add_edges_from(edges.tolist())
+    n_present = graph.number_of_nodes()
+    sources = (
+        None if n_present <= _EXACT_BETWEENNESS_ROOMS else _EXACT_BETWEENNESS_ROOMS
+    )
+    centrality = nx.betweenness_centrality(graph, k=sources, seed=0, normalized=True)
+    index = np.fromiter(centrality, dtype=np.int64, count=n_present)
+    betweenness = np.fromiter(centrality.values(), dtype=np.float64, count=n_present)
+    degree = np.array([graph.degree(i) for i in index], dtype=np.float64)
+    rank = (rankdata(betweenness) - 1) / max(n_present - 1, 1)
+    out[index] = np.stack([np.log1p(degree), betweenness, rank], axis=1)
+    return out

@@ -9,8 +9,13 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from .._graph import NodeTable
-from ..gvg import ROOM_SHAPE_FEATURES, node_doorways, node_rooms
-from ..gvg._rooms import _room_shapes, _segment_rooms
+from ..gvg import (
+    ROOM_SHAPE_FEATURES,
+    ROOM_TOPOLOGY_FEATURES,
+    node_doorways,
+    node_rooms,
+)
+from ..gvg._rooms import _room_shapes, _room_topology, _segment_rooms
 from ..utils import symmetric_csr
 from ..utils._parallel import parallel_starmap
 from ..utils._sensor import DEFAULT_MAX_RANGE, P_HIT, P_MISS
@@ -168,10 +173,12 @@ class LayeredGraph:
         layer-0 row stands in, padded with -1; a row of -1 for a row in no
         such passage (:func:`~sklearn_gvgplace.gvg.node_doorways`). None or
         a callable, as ``rooms``.
-    room_shapes : ndarray of shape (n_rooms, 6) or callable, default=None
-        Shape features of every room (:func:`~sklearn_gvgplace.gvg.room_shapes`),
-        row ``r`` for room number ``r`` of ``rooms``. None or a callable, as
-        ``rooms``.
+    room_shapes : ndarray of shape (n_rooms, n_room_features) or callable, \
+            default=None
+        Shape features of every room (:func:`~sklearn_gvgplace.gvg.room_shapes`,
+        followed by :func:`~sklearn_gvgplace.gvg.room_topology`'s columns
+        with ``MultiLayerGVGTransformer(room_topology=True)``), row ``r`` for
+        room number ``r`` of ``rooms``. None or a callable, as ``rooms``.
 
     Examples
     --------
@@ -458,6 +465,14 @@ class MultiLayerGVGTransformer(
     room_max_area : float, default=20.0
         ``max_room_area`` of :func:`~sklearn_gvgplace.gvg.segment_rooms`, in
         square metres.
+    room_topology : bool, default=False
+        With True, the rooms' shapes in the output (what
+        ``ConfidenceTreeFuser(room_shape=...)`` classifies) are followed by
+        where each room lies among the rooms that touch it
+        (:func:`~sklearn_gvgplace.gvg.room_topology`: how many it touches,
+        its betweenness and the betweenness' rank within the map), which
+        tell a corridor from a room whatever the building's size. Unused
+        when ``room_door_width`` is None.
     doorway_reach : float, default=0.5
         ``reach`` of :func:`~sklearn_gvgplace.gvg.node_doorways`: the radius
         in metres around a node in which the rooms meeting at it are
@@ -511,6 +526,7 @@ class MultiLayerGVGTransformer(
         "map_scale": [Interval(Real, 0, None, closed="neither"), None],
         "room_door_width": [Interval(Real, 0, None, closed="neither"), None],
         "room_max_area": [Interval(Real, 0, None, closed="neither")],
+        "room_topology": ["boolean"],
         "doorway_reach": [Interval(Real, 0, None, closed="neither")],
         "doorway_max_clearance": [Interval(Real, 0, None, closed="neither")],
         "n_jobs": [Integral, None],
@@ -533,6 +549,7 @@ class MultiLayerGVGTransformer(
         map_scale=None,
         room_door_width=None,
         room_max_area=20.0,
+        room_topology=False,
         doorway_reach=0.5,
         doorway_max_clearance=0.7,
         n_jobs=None,
@@ -551,6 +568,7 @@ class MultiLayerGVGTransformer(
         self.map_scale = map_scale
         self.room_door_width = room_door_width
         self.room_max_area = room_max_area
+        self.room_topology = room_topology
         self.doorway_reach = doorway_reach
         self.doorway_max_clearance = doorway_max_clearance
         self.n_jobs = n_jobs
@@ -731,7 +749,15 @@ class MultiLayerGVGTransformer(
             max_rooms=_DOOR_ROOMS,
         )
         shapes = _room_shapes(rooms, clearance, graph.grid.resolution)
+        if self.room_topology:
+            shapes = np.hstack([shapes, _room_topology(rooms)])
         return node_rooms(graph, rooms), doors, shapes
+
+    def _n_room_features(self):
+        """Columns of the output's ``room_shapes``."""
+        return len(ROOM_SHAPE_FEATURES) + self.room_topology * len(
+            ROOM_TOPOLOGY_FEATURES
+        )
 
     def _regions(self, X, n_jobs):
         """Each row's room and the rooms meeting at it, numbered across the
@@ -752,7 +778,7 @@ class MultiLayerGVGTransformer(
                 # probabilities in the room vote) and no doorways.
                 room = np.zeros(g.n_nodes, dtype=np.int64)
                 door = np.zeros((g.n_nodes, _DOOR_ROOMS), dtype=np.int64)
-                shape = np.zeros((0, len(ROOM_SHAPE_FEATURES)))
+                shape = np.zeros((0, self._n_room_features()))
             else:
                 room, door, shape = next(per_map)
             # Room 0 of a map (no room) becomes -1; room k, number k - 1

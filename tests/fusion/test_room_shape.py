@@ -219,3 +219,46 @@ def test_another_shape_model_gets_the_rooms_weights(as_pipeline):
     )
     assert fitted is not model and not hasattr(model, "classes_")
     np.testing.assert_allclose(fitted.predict_proba(shapes), [prior] * 10, atol=1e-3)
+
+
+def test_room_topology_follows_the_shapes_into_the_classifier(buildings, tmp_path):
+    from sklearn_gvgplace.gvg import (
+        ROOM_SHAPE_FEATURES,
+        ROOM_TOPOLOGY_FEATURES,
+        room_topology,
+        segment_rooms,
+    )
+
+    # A third map without a grid: its rows are in no room, with or without
+    # the topology.
+    bare = buildings[0]._replace(grid=None, name="no grid")
+    X = NodeTable.from_graphs([*buildings, bare])
+    shapes_only = pipeline(1.0)
+    with_topology = pipeline(1.0).set_params(gvg__room_topology=True)
+    plain = shapes_only[0].transform(X)
+    layered = with_topology[0].transform(X)
+    n_shape = len(ROOM_SHAPE_FEATURES)
+    assert plain.room_shapes.shape[1] == n_shape
+    assert layered.room_shapes.shape == (
+        plain.room_shapes.shape[0],
+        n_shape + len(ROOM_TOPOLOGY_FEATURES),
+    )
+    np.testing.assert_array_equal(layered.room_shapes[:, :n_shape], plain.room_shapes)
+    np.testing.assert_array_equal(layered.rooms, plain.rooms)
+    assert (layered.rooms[X.map_ids == 2] == -1).all()
+    # The columns after the shapes are room_topology of each map's rooms,
+    # in the numbering across the maps.
+    per_map = [room_topology(segment_rooms(g.grid, door_width=0.9)) for g in buildings]
+    np.testing.assert_allclose(layered.room_shapes[:, n_shape:], np.vstack(per_map))
+    # The fuser's classifier learns all the columns, and they survive saving.
+    fitted = with_topology.fit(X, X.labels)
+    assert (
+        fitted[-1].room_shape_classifier_[-1].coef_.shape[1]
+        == layered.room_shapes.shape[1]
+    )
+    save_model(fitted, tmp_path / "topology.safetensors")
+    loaded = load_model(tmp_path / "topology.safetensors")
+    assert loaded.get_params()["gvg__room_topology"] is True
+    np.testing.assert_allclose(loaded.predict_proba(X), fitted.predict_proba(X))
+    assert make_gvg_pipeline(room_topology=True).get_params()["gvg__room_topology"]
+    assert not make_gvg_pipeline().get_params()["gvg__room_topology"]

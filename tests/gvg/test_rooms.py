@@ -8,9 +8,11 @@ from hypothesis import strategies as st
 from sklearn_gvgplace import OccupancyGrid, PlaceGraph
 from sklearn_gvgplace.gvg import (
     ROOM_SHAPE_FEATURES,
+    ROOM_TOPOLOGY_FEATURES,
     node_doorways,
     node_rooms,
     room_shapes,
+    room_topology,
     segment_rooms,
 )
 
@@ -349,3 +351,83 @@ def test_doorways_do_not_depend_on_where_the_map_lies(spec, top, left, spots):
     np.testing.assert_array_equal(
         node_doorways(moved, np.pad(rooms, pad)), node_doorways(g, rooms)
     )
+
+
+TOPOLOGY = {name: i for i, name in enumerate(ROOM_TOPOLOGY_FEATURES)}
+
+
+@SETTINGS
+@given(rooms_strategy)
+def test_room_topology_of_rooms_in_a_row_is_a_chain(spec):
+    # k rooms side by side, each door joining two: a chain of k rooms.
+    occ, boxes = row_of_rooms(*spec)
+    rooms = segment_rooms(OccupancyGrid.from_occupied(occ, RES))
+    topology = room_topology(rooms)
+    assert topology.shape == (rooms.max(), len(ROOM_TOPOLOGY_FEATURES))
+    order = [int(np.bincount(rooms[interior(b)].ravel()).argmax()) - 1 for b in boxes]
+    k = len(boxes)
+    touched = np.expm1(topology[order, TOPOLOGY["log_neighbours"]])
+    np.testing.assert_allclose(touched, [1] + [2] * (k - 2) + [1])
+    # Betweenness of room i of a chain: the pairs it lies between, 2 i (k-1-i),
+    # over the (k-1)(k-2) ordered pairs of other rooms.
+    i = np.arange(k)
+    expected = 2 * i * (k - 1 - i) / max((k - 1) * (k - 2), 1)
+    np.testing.assert_allclose(topology[order, TOPOLOGY["betweenness"]], expected)
+    rank = topology[order, TOPOLOGY["betweenness_rank"]]
+    assert rank[0] == rank[-1] == rank.min()
+    assert rank.min() >= 0.0 and rank.max() <= 1.0
+
+
+def test_room_topology_of_a_star_ranks_the_hub_first():
+    # A hub touching four rooms that touch nothing else; ties share a rank.
+    rooms = np.zeros((9, 9), dtype=np.int32)
+    rooms[3:6, 3:6] = 1
+    rooms[0:3, 3:6], rooms[6:9, 3:6] = 2, 3
+    rooms[3:6, 0:3], rooms[3:6, 6:9] = 4, 5
+    topology = room_topology(rooms)
+    np.testing.assert_allclose(topology[0], [np.log(5), 1.0, 1.0])
+    # The four leaves tie for ranks 1-4 of 5: mean rank 2.5, (2.5 - 1) / 4.
+    np.testing.assert_allclose(topology[1:], [[np.log(2), 0.0, 0.375]] * 4)
+
+
+@SETTINGS
+@given(rooms_strategy, st.randoms(use_true_random=False))
+def test_room_topology_follows_the_rooms_numbers(spec, rng):
+    occ, _ = row_of_rooms(*spec)
+    rooms = segment_rooms(OccupancyGrid.from_occupied(occ, RES))
+    n = int(rooms.max())
+    new_number = np.arange(1, n + 1)
+    rng.shuffle(new_number)
+    renumbered = np.where(rooms > 0, new_number[rooms - 1], 0)
+    np.testing.assert_allclose(
+        room_topology(renumbered)[new_number - 1], room_topology(rooms)
+    )
+    # A room number without cells gets zeros and changes no other row.
+    gap = np.where(rooms > 0, rooms + 1, 0)
+    topology = room_topology(gap)
+    assert not topology[0].any()
+    np.testing.assert_allclose(topology[1:], room_topology(rooms))
+
+
+def test_room_topology_of_many_rooms_is_deterministic_and_bounded():
+    # 30 x 30 rooms of 2 x 2 cells: more than the rooms whose betweenness is
+    # computed exactly, so its sources are sampled, with a fixed seed.
+    blocks = np.arange(1, 901).reshape(30, 30)
+    rooms = np.kron(blocks, np.ones((2, 2), dtype=np.int64))
+    first, second = room_topology(rooms), room_topology(rooms)
+    np.testing.assert_array_equal(first, second)
+    assert np.isfinite(first).all()
+    assert (first[:, 1:] >= 0).all() and (first[:, 1:] <= 1).all()
+    # Corner rooms touch two, edge rooms three, inner rooms four.
+    touched = np.expm1(first[:, 0]).round().reshape(30, 30)
+    assert touched[0, 0] == 2 and touched[0, 5] == 3 and touched[5, 5] == 4
+    # The centre lies on more shortest paths than a corner.
+    assert first[15 * 30 + 15, 1] > first[0, 1]
+
+
+def test_room_topology_without_rooms_and_bad_input():
+    assert room_topology(np.zeros((5, 5), dtype=int)).shape == (0, 3)
+    with pytest.raises(ValueError, match="2-D integer array"):
+        room_topology(np.zeros((5, 5)))
+    with pytest.raises(ValueError, match="2-D integer array"):
+        room_topology(np.zeros(5, dtype=int))

@@ -1,0 +1,162 @@
+"""What the rooms' topology adds to the classifier of the rooms' shapes alone.
+
+A cheap look before an end-to-end run: the room-shape classifier of
+``ConfidenceTreeFuser(room_shape=...)`` (a standardised logistic regression,
+each room counted by its labelled nodes) trained on the rooms of one draw of
+the synthetic buildings, and every real map's nodes labelled by their room's
+most likely class, with the rooms' shapes alone
+(:func:`~sklearn_gvgplace.gvg.room_shapes`) and with their topology
+(:func:`~sklearn_gvgplace.gvg.room_topology`) after them. No network takes
+part, so the figures say what the rooms' features can tell, not what the
+pipeline gets. Every real map in the paper's classes (the ipa maps
+converted by the 30 m2 rule); nodes in no room are left out; the majority
+rate is that of the nodes scored.
+
+    python benchmarks/room_topology_proxy.py --draws 0 1 2 3 4
+
+``--by-class`` prints instead how the rooms of each class lie among the
+others, on COLD, on ipa and on each draw (rooms by their nodes' labels).
+"""
+
+import argparse
+import time
+
+import numpy as np
+
+from sklearn_gvgplace.experiments import load_real_maps, make_synthetic_training_set
+from sklearn_gvgplace.fusion._room_shape import fit_room_shape_classifier
+from sklearn_gvgplace.gvg import node_rooms, room_topology
+from sklearn_gvgplace.gvg._rooms import _room_shapes, _segment_rooms
+
+DEFAULT_DATA = "../shared/data"
+
+
+def room_table(graphs, door_width=0.9, max_room_area=20.0):
+    """Shapes and topology of every room of ``graphs``, numbered across them,
+    and each node's room (-1: none), label and map."""
+    shapes, topology, rooms, labels, maps, offset = [], [], [], [], [], 0
+    for k, g in enumerate(graphs):
+        cells, clearance = _segment_rooms(
+            g.grid, door_width=door_width, max_room_area=max_room_area
+        )
+        shapes.append(_room_shapes(cells, clearance, g.grid.resolution))
+        topology.append(room_topology(cells))
+        room = node_rooms(g, cells)
+        rooms.append(np.where(room > 0, room - 1 + offset, -1))
+        labels.append(np.asarray(g.labels))
+        maps.append(np.full(g.n_nodes, k))
+        offset += shapes[-1].shape[0]
+    return (
+        np.vstack(shapes),
+        np.vstack(topology),
+        *(np.concatenate(a) for a in (rooms, labels, maps)),
+    )
+
+
+def by_class(args):
+    """How many rooms the rooms of each class touch, and their betweenness'
+    rank, per group of maps."""
+    real = load_real_maps(args.data_dir, ipa_classes="paper")
+    groups = {
+        "COLD": [g for name, g in real.items() if "/" in name],
+        "ipa": [g for name, g in real.items() if "/" not in name],
+    }
+    for draw in args.draws:
+        groups[f"synthetic draw {draw}"] = make_synthetic_training_set(
+            random_state=draw
+        )
+    for name, graphs in groups.items():
+        _, topology, rooms, labels, _ = room_table(graphs)
+        cells = []
+        for label in np.unique(labels[labels >= 0]):
+            ids = np.unique(rooms[(rooms >= 0) & (labels == label)])
+            touched = np.expm1(topology[ids, 0])
+            cells.append(
+                f"class {label}: {ids.size} rooms touch {np.median(touched):.0f} "
+                f"(median; mean {touched.mean():.1f}), betweenness rank "
+                f"{topology[ids, 2].mean():.2f}"
+            )
+        print(f"{name:18s} " + " | ".join(cells), flush=True)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data-dir", default=DEFAULT_DATA)
+    parser.add_argument("--draws", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument(
+        "--by-class",
+        action="store_true",
+        help="the topology of each class's rooms instead of the classifier",
+    )
+    args = parser.parse_args()
+    if args.by_class:
+        by_class(args)
+        return
+
+    start = time.perf_counter()
+    real = load_real_maps(args.data_dir, ipa_classes="paper")
+    names = list(real)
+    r_shape, r_topo, r_room, r_label, r_map = room_table(list(real.values()))
+    scored = (r_room >= 0) & (r_label >= 0)
+    majority = [
+        np.bincount(r_label[scored & (r_map == k)]).max()
+        / np.sum(scored & (r_map == k))
+        * 100
+        for k in range(len(names))
+    ]
+    print(
+        f"{len(names)} real maps, {r_shape.shape[0]} rooms "
+        f"({time.perf_counter() - start:.1f} s)"
+    )
+    print("maps: " + ", ".join(names))
+    print(
+        f"{'majority rate':24s} mean {np.mean(majority):5.1f} | "
+        + " ".join(f"{a:4.0f}" for a in majority)
+    )
+    results = {"shapes": [], "shapes + topology": []}
+    for draw in args.draws:
+        synthetic = make_synthetic_training_set(random_state=draw)
+        s_shape, s_topo, s_room, s_label, _ = room_table(synthetic)
+        train = (s_room >= 0) & (s_label >= 0)
+        classes = np.unique(s_label[train])
+        for name in results:
+            if name == "shapes":
+                X, X_real = s_shape, r_shape
+            else:
+                X, X_real = np.hstack([s_shape, s_topo]), np.hstack([r_shape, r_topo])
+            classifier, _, _ = fit_room_shape_classifier(
+                X,
+                s_room[train],
+                np.searchsorted(classes, s_label[train]),
+                classes.size,
+                weight="nodes",
+            )
+            room_class = classes[classifier.predict(X_real)]
+            accuracy = [
+                np.mean(
+                    room_class[r_room[scored & (r_map == k)]]
+                    == r_label[scored & (r_map == k)]
+                )
+                * 100
+                for k in range(len(names))
+            ]
+            results[name].append(np.mean(accuracy))
+            above = sum(a > m for a, m in zip(accuracy, majority))
+            print(
+                f"draw {draw} {name:17s} mean {np.mean(accuracy):5.1f} "
+                f"({above}/{len(names)} above majority) | "
+                + " ".join(f"{a:4.0f}" for a in accuracy),
+                flush=True,
+            )
+    print()
+    for name, means in results.items():
+        means = np.asarray(means)
+        print(
+            f"{name:17s}: mean over the draws {means.mean():5.1f} "
+            f"(std {means.std():.1f}, worst {means.min():.1f}); "
+            f"majority {np.mean(majority):.1f}"
+        )
+
+
+if __name__ == "__main__":
+    main()
