@@ -6,7 +6,10 @@ each room counted by its labelled nodes) trained on the rooms of one draw of
 the synthetic buildings, and every real map's nodes labelled by their room's
 most likely class, with the rooms' shapes alone
 (:func:`~sklearn_gvgplace.gvg.room_shapes`) and with their topology
-(:func:`~sklearn_gvgplace.gvg.room_topology`) after them. No network takes
+(:func:`~sklearn_gvgplace.gvg.room_topology`) after them; then, as the
+room vote weighs them (the argmax of ``log(q / prior)``), the shapes alone
+and the shapes with the corridor voice of the topology
+(``ConfidenceTreeFuser(room_topology=1)``). No network takes
 part, so the figures say what the rooms' features can tell, not what the
 pipeline gets. Every real map in the paper's classes (the ipa maps
 converted by the 30 m2 rule); nodes in no room are left out; the majority
@@ -15,7 +18,8 @@ rate is that of the nodes scored.
     python benchmarks/room_topology_proxy.py --draws 0 1 2 3 4
 
 ``--by-class`` prints instead how the rooms of each class lie among the
-others, on COLD, on ipa and on each draw (rooms by their nodes' labels).
+others, on COLD, on ipa and on each draw (rooms by their nodes' labels);
+with ``--maps NAME ...``, on those real maps one by one, room by room.
 """
 
 import argparse
@@ -24,11 +28,17 @@ import time
 import numpy as np
 
 from sklearn_gvgplace.experiments import load_real_maps, make_synthetic_training_set
-from sklearn_gvgplace.fusion._room_shape import fit_room_shape_classifier
+from sklearn_gvgplace.fusion._room_shape import (
+    fit_room_shape_classifier,
+    room_shape_log_likelihood,
+)
 from sklearn_gvgplace.gvg import node_rooms, room_topology
 from sklearn_gvgplace.gvg._rooms import _room_shapes, _segment_rooms
 
 DEFAULT_DATA = "../shared/data"
+
+# The corridors' label in the paper's classes.
+CORRIDOR = 3
 
 
 def room_table(graphs, door_width=0.9, max_room_area=20.0):
@@ -57,14 +67,17 @@ def by_class(args):
     """How many rooms the rooms of each class touch, and their betweenness'
     rank, per group of maps."""
     real = load_real_maps(args.data_dir, ipa_classes="paper")
-    groups = {
-        "COLD": [g for name, g in real.items() if "/" in name],
-        "ipa": [g for name, g in real.items() if "/" not in name],
-    }
-    for draw in args.draws:
-        groups[f"synthetic draw {draw}"] = make_synthetic_training_set(
-            random_state=draw
-        )
+    if args.maps:
+        groups = {name: [real[name]] for name in args.maps}
+    else:
+        groups = {
+            "COLD": [g for name, g in real.items() if "/" in name],
+            "ipa": [g for name, g in real.items() if "/" not in name],
+        }
+        for draw in args.draws:
+            groups[f"synthetic draw {draw}"] = make_synthetic_training_set(
+                random_state=draw
+            )
     for name, graphs in groups.items():
         _, topology, rooms, labels, _ = room_table(graphs)
         cells = []
@@ -76,6 +89,14 @@ def by_class(args):
                 f"(median; mean {touched.mean():.1f}), betweenness rank "
                 f"{topology[ids, 2].mean():.2f}"
             )
+            if args.maps:
+                cells[-1] += (
+                    " [touch / rank per room: "
+                    + ", ".join(
+                        f"{k:.0f}/{r:.2f}" for k, r in zip(touched, topology[ids, 2])
+                    )
+                    + "]"
+                )
         print(f"{name:18s} " + " | ".join(cells), flush=True)
 
 
@@ -87,6 +108,12 @@ def main():
         "--by-class",
         action="store_true",
         help="the topology of each class's rooms instead of the classifier",
+    )
+    parser.add_argument(
+        "--maps",
+        nargs="+",
+        default=None,
+        help="with --by-class: these real maps, one by one, every room listed",
     )
     args = parser.parse_args()
     if args.by_class:
@@ -113,25 +140,52 @@ def main():
         f"{'majority rate':24s} mean {np.mean(majority):5.1f} | "
         + " ".join(f"{a:4.0f}" for a in majority)
     )
-    results = {"shapes": [], "shapes + topology": []}
+    results = {
+        "shapes": [],
+        "shapes + topology": [],
+        "shapes, ratio": [],
+        "shapes + corridor voice, ratio": [],
+    }
+    all_rooms = np.arange(r_shape.shape[0])
     for draw in args.draws:
         synthetic = make_synthetic_training_set(random_state=draw)
         s_shape, s_topo, s_room, s_label, _ = room_table(synthetic)
         train = (s_room >= 0) & (s_label >= 0)
         classes = np.unique(s_label[train])
-        for name in results:
-            if name == "shapes":
-                X, X_real = s_shape, r_shape
-            else:
-                X, X_real = np.hstack([s_shape, s_topo]), np.hstack([r_shape, r_topo])
+        codes = np.searchsorted(classes, s_label[train])
+        room_classes = {}
+        for joined in (False, True):
+            X = np.hstack([s_shape, s_topo]) if joined else s_shape
+            X_real = np.hstack([r_shape, r_topo]) if joined else r_shape
             classifier, _, _ = fit_room_shape_classifier(
-                X,
-                s_room[train],
-                np.searchsorted(classes, s_label[train]),
-                classes.size,
-                weight="nodes",
+                X, s_room[train], codes, classes.size, weight="nodes"
             )
-            room_class = classes[classifier.predict(X_real)]
+            room_classes["shapes + topology" if joined else "shapes"] = classes[
+                classifier.predict(X_real)
+            ]
+        # As the room vote weighs them: log(q / prior) of the shapes, plus
+        # the corridor-or-not classifier of the topology on the corridor
+        # column and its complement on every other.
+        classifier, prior, _ = fit_room_shape_classifier(
+            s_shape, s_room[train], codes, classes.size, weight="nodes"
+        )
+        ratio = room_shape_log_likelihood(
+            classifier, prior, r_shape, all_rooms, classes.size
+        )
+        room_classes["shapes, ratio"] = classes[ratio.argmax(axis=1)]
+        corridor = classes == CORRIDOR
+        binary, binary_prior, _ = fit_room_shape_classifier(
+            s_topo,
+            s_room[train],
+            (s_label[train] == CORRIDOR).astype(np.int64),
+            2,
+            weight="nodes",
+        )
+        voice = room_shape_log_likelihood(binary, binary_prior, r_topo, all_rooms, 2)
+        ratio[:, corridor] += voice[:, [1]]
+        ratio[:, ~corridor] += voice[:, [0]]
+        room_classes["shapes + corridor voice, ratio"] = classes[ratio.argmax(axis=1)]
+        for name, room_class in room_classes.items():
             accuracy = [
                 np.mean(
                     room_class[r_room[scored & (r_map == k)]]
@@ -143,7 +197,7 @@ def main():
             results[name].append(np.mean(accuracy))
             above = sum(a > m for a, m in zip(accuracy, majority))
             print(
-                f"draw {draw} {name:17s} mean {np.mean(accuracy):5.1f} "
+                f"draw {draw} {name:30s} mean {np.mean(accuracy):5.1f} "
                 f"({above}/{len(names)} above majority) | "
                 + " ".join(f"{a:4.0f}" for a in accuracy),
                 flush=True,
@@ -152,7 +206,7 @@ def main():
     for name, means in results.items():
         means = np.asarray(means)
         print(
-            f"{name:17s}: mean over the draws {means.mean():5.1f} "
+            f"{name:30s}: mean over the draws {means.mean():5.1f} "
             f"(std {means.std():.1f}, worst {means.min():.1f}); "
             f"majority {np.mean(majority):.1f}"
         )

@@ -26,7 +26,7 @@ def make_gvg_pipeline(
     room_door_width=0.9,
     room_shape=0.5,
     room_shape_weight="nodes",
-    room_topology=False,
+    room_topology=0.0,
     doorway_class=4,
     n_seeds=1,
     random_state=None,
@@ -130,11 +130,12 @@ def make_gvg_pipeline(
         its labelled nodes when the classifier of the rooms' shapes is
         fitted (``"rooms"``: one each, the recipe of before, which let the
         slivers between furniture outweigh the whole rooms).
-    room_topology : bool, default=False
-        ``room_topology`` of the transformer: the classifier of the rooms'
-        shapes also sees where each room lies among the rooms it touches
-        (:func:`~sklearn_gvgplace.gvg.room_topology`). Measured on the
-        protocols in ``docs/results.md``; off by default.
+    room_topology : float, default=0.0
+        ``room_topology`` of the fuser: a classifier of where each room lies
+        among the rooms it touches (:func:`~sklearn_gvgplace.gvg.room_topology`)
+        says, with this weight, whether the room is a corridor; the
+        transformer computes the topology when it is positive. Measured on
+        the protocols in ``docs/results.md``; off by default.
     doorway_class : int, str or None, default=4
         ``doorway_class`` of the fuser: when the training labels have this
         class, a node in a narrow passage where rooms of different labels
@@ -237,7 +238,7 @@ def make_gvg_pipeline(
                         if room_vote > 0 or doorway_class is not None
                         else None
                     ),
-                    room_topology=room_topology,
+                    room_topology=bool(room_topology > 0 and room_vote > 0),
                     n_jobs=n_jobs,
                 ),
             ),
@@ -249,6 +250,7 @@ def make_gvg_pipeline(
                     room_vote=room_vote,
                     room_shape=room_shape if room_vote > 0 else 0.0,
                     room_shape_weight=room_shape_weight,
+                    room_topology=room_topology if room_vote > 0 else 0.0,
                     doorway_class=doorway_class,
                     use_completeness=(
                         fusion == "confidence_tree"

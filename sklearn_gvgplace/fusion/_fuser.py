@@ -113,7 +113,26 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         labelled rows (``"nodes"``), or one (``"rooms"``). A furnished map's
         segmentation also makes slivers of a few nodes between the
         furniture; counted by their nodes they no longer outweigh the whole
-        rooms, whose nodes the vote labels. Unused when ``room_shape=0``.
+        rooms, whose nodes the vote labels. Used by ``room_topology``'s
+        classifier too; unused when both are 0.
+    room_topology : float, default=0.0
+        Weight of what the rooms' places among the rooms say in the room
+        vote, of corridors only. With a positive weight, ``fit`` trains a
+        second classifier of the rooms, corridor or not, on where they lie
+        among the rooms they touch (the input's ``room_topology``,
+        :func:`~sklearn_gvgplace.gvg.room_topology`: a corridor touches many
+        rooms and lies on the way between them), and the vote adds
+        ``room_topology * log(q / pi)`` to each room's pooled
+        log-probability of ``corridor_class`` and ``room_topology *
+        log((1 - q) / (1 - pi))`` to every other class's, so that it moves
+        a room toward or away from the corridors without deciding between
+        the other classes. Needs ``MultiLayerGVGTransformer(room_topology=True)``
+        and acts through the vote (``room_vote > 0``); 0 neither fits nor
+        uses it.
+    corridor_class : int or str, default=3
+        The label of corridors, for ``room_topology`` (3 in the paper's
+        classes and in room / corridor / doorway). A model whose classes do
+        not include it gets no corridor voice (a warning at fit).
     doorway_class : int or str, default=None
         The label of doorways, for the doorway rule
         (:func:`~sklearn_gvgplace.fusion.doorway_rule`): after the fusion
@@ -143,6 +162,14 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
     room_shape_prior_ : ndarray of shape (n_classes,) or None
         Share of each class among its training rooms, counted as
         ``room_shape_weight`` says (``room_shape > 0`` only).
+    room_topology_classifier_ : Pipeline or None
+        The classifier of the rooms' topology (``room_topology > 0`` only):
+        class 1 is ``corridor_class``, 0 every other. None, with a warning
+        at fit, when the training rooms are all corridors or none is (or
+        ``corridor_class`` is not among ``classes_``).
+    room_topology_prior_ : ndarray of shape (2,) or None
+        Share of the training rooms that are not corridors and that are,
+        counted as ``room_shape_weight`` says (``room_topology > 0`` only).
     n_layers_ : int
         Number of layers of the training data.
     n_features_in_ : int
@@ -174,6 +201,8 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         "room_evidence": [Interval(Real, 0, None, closed="left")],
         "room_shape": [Interval(Real, 0, None, closed="left")],
         "room_shape_weight": [StrOptions({"nodes", "rooms"})],
+        "room_topology": [Interval(Real, 0, None, closed="left")],
+        "corridor_class": [Integral, str],
         "doorway_class": [Integral, str, None],
         "doorway_confidence": [Interval(Real, 0.5, 1, closed="right")],
     }
@@ -188,6 +217,8 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         room_evidence=2.0,
         room_shape=0.0,
         room_shape_weight="nodes",
+        room_topology=0.0,
+        corridor_class=3,
         doorway_class=None,
         doorway_confidence=0.6,
     ):
@@ -200,6 +231,8 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         self.doorway_confidence = doorway_confidence
         self.room_shape = room_shape
         self.room_shape_weight = room_shape_weight
+        self.room_topology = room_topology
+        self.corridor_class = corridor_class
 
     # ------------------------------------------------------------------ input
     def _layers(self, X, *, reset, y=None):
@@ -314,7 +347,50 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
             self.estimators_.append(est)
         if self.room_shape > 0:
             self._fit_room_shapes(layered, y, labelled)
+        if self.room_topology > 0:
+            self._fit_room_topology(layered, y, labelled)
         return self
+
+    def _fit_room_topology(self, layered, y, labelled):
+        """The corridor-or-not classifier of the rooms' topology."""
+        rooms, topology = layered.rooms, layered.room_topology
+        if rooms is None or topology is None:
+            raise ValueError(
+                f"room_topology={self.room_topology} needs the rooms of the maps and "
+                "their topology: give the fuser the output of "
+                "MultiLayerGVGTransformer(room_door_width=..., room_topology=True), "
+                "or set room_topology=0."
+            )
+        self.room_topology_classifier_ = self.room_topology_prior_ = None
+        if self.corridor_class not in set(self.classes_.tolist()):
+            warnings.warn(
+                f"room_topology={self.room_topology}: corridor_class="
+                f"{self.corridor_class!r} is not among the classes "
+                f"{self.classes_.tolist()}; the room vote will not use the rooms' "
+                "topology.",
+                UserWarning,
+                stacklevel=3,
+            )
+            return
+        (
+            self.room_topology_classifier_,
+            self.room_topology_prior_,
+            _,
+        ) = fit_room_shape_classifier(
+            topology,
+            rooms[labelled],
+            (y[labelled] == self.corridor_class).astype(np.int64),
+            2,
+            weight=self.room_shape_weight,
+        )
+        if self.room_topology_classifier_ is None:
+            warnings.warn(
+                f"room_topology={self.room_topology}: the labelled rows lie in rooms "
+                "that are all corridors or none; the room vote will not use the "
+                "rooms' topology.",
+                UserWarning,
+                stacklevel=3,
+            )
 
     def _fit_room_shapes(self, layered, y, labelled):
         """The classifier of the rooms' shapes, on the rooms of labelled rows."""
@@ -379,6 +455,50 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
             self.classes_.size,
         )
 
+    def _room_topology_evidence(self, layered, rooms):
+        """``room_topology * log(q / pi)`` on the corridor column of every
+        row's room and ``room_topology * log((1 - q) / (1 - pi))`` on the
+        others (0 in no room)."""
+        if not hasattr(self, "room_topology_classifier_"):
+            raise ValueError(
+                f"room_topology={self.room_topology}, but this fuser was fitted "
+                "with room_topology=0, so it has no classifier of the rooms' "
+                "topology: refit it with room_topology > 0."
+            )
+        out = np.zeros((rooms.size, self.classes_.size))
+        if self.room_topology_classifier_ is None:
+            return out
+        topology = layered.room_topology
+        if topology is None or (rooms.size and rooms.max() >= topology.shape[0]):
+            raise ValueError(
+                f"room_topology={self.room_topology} needs the topology of every "
+                "room of the input (LayeredGraph.room_topology, one row per room "
+                "number); give the fuser the output of "
+                "MultiLayerGVGTransformer(room_door_width=..., room_topology=True), "
+                "or set room_topology=0."
+            )
+        binary = room_shape_log_likelihood(
+            self.room_topology_classifier_,
+            self.room_topology_prior_,
+            topology,
+            rooms,
+            2,
+        )
+        corridor = self.classes_ == self.corridor_class
+        out[:, ~corridor] = binary[:, [0]]
+        out[:, corridor] = binary[:, [1]]
+        return self.room_topology * out
+
+    def _room_evidence_of(self, layered, rooms):
+        """What the rooms' shapes and topology add to the vote, or None."""
+        evidence = None
+        if self.room_shape > 0:
+            evidence = self._room_shape_evidence(layered, rooms)
+        if self.room_topology > 0:
+            topology = self._room_topology_evidence(layered, rooms)
+            evidence = topology if evidence is None else evidence + topology
+        return evidence
+
     @staticmethod
     def _layer_param(value, layer, n_rows):
         if sparse.issparse(value) or not hasattr(value, "__len__"):
@@ -439,11 +559,7 @@ class ConfidenceTreeFuser(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
                 rooms,
                 weight=self.room_vote,
                 evidence=self.room_evidence,
-                room_log_likelihood=(
-                    self._room_shape_evidence(layered, rooms)
-                    if self.room_shape > 0
-                    else None
-                ),
+                room_log_likelihood=self._room_evidence_of(layered, rooms),
             )
         if door_rooms is not None:
             proba = doorway_rule(

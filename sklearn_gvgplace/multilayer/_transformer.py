@@ -173,12 +173,16 @@ class LayeredGraph:
         layer-0 row stands in, padded with -1; a row of -1 for a row in no
         such passage (:func:`~sklearn_gvgplace.gvg.node_doorways`). None or
         a callable, as ``rooms``.
-    room_shapes : ndarray of shape (n_rooms, n_room_features) or callable, \
-            default=None
-        Shape features of every room (:func:`~sklearn_gvgplace.gvg.room_shapes`,
-        followed by :func:`~sklearn_gvgplace.gvg.room_topology`'s columns
-        with ``MultiLayerGVGTransformer(room_topology=True)``), row ``r`` for
-        room number ``r`` of ``rooms``. None or a callable, as ``rooms``.
+    room_shapes : ndarray of shape (n_rooms, 6) or callable, default=None
+        Shape features of every room (:func:`~sklearn_gvgplace.gvg.room_shapes`),
+        row ``r`` for room number ``r`` of ``rooms``. None or a callable, as
+        ``rooms``.
+    room_topology : ndarray of shape (n_rooms, 3) or callable, default=None
+        Where every room lies among the rooms it touches
+        (:func:`~sklearn_gvgplace.gvg.room_topology`), row ``r`` for room
+        number ``r`` of ``rooms``; None unless asked for
+        (``MultiLayerGVGTransformer(room_topology=True)``), or a callable, as
+        ``rooms``.
 
     Examples
     --------
@@ -195,12 +199,21 @@ class LayeredGraph:
     [0, 0, 0, 0]
     """
 
-    def __init__(self, layers, map_ids, rooms=None, door_rooms=None, room_shapes=None):
+    def __init__(
+        self,
+        layers,
+        map_ids,
+        rooms=None,
+        door_rooms=None,
+        room_shapes=None,
+        room_topology=None,
+    ):
         self.layers = list(layers)
         self.map_ids = np.asarray(map_ids)
         self._rooms = rooms
         self._door_rooms = door_rooms
         self._room_shapes = room_shapes
+        self._room_topology = room_topology
 
     def _read(self, name, dtype):
         """The array stored as ``_<name>``, made (once) if a callable stands in
@@ -229,6 +242,12 @@ class LayeredGraph:
         """Shape features of every room (row r: room r), or None; see
         Parameters."""
         return self._read("room_shapes", np.float64)
+
+    @property
+    def room_topology(self):
+        """Where every room lies among the rooms it touches (row r: room r),
+        or None; see Parameters."""
+        return self._read("room_topology", np.float64)
 
     @property
     def n_layers(self):
@@ -466,13 +485,11 @@ class MultiLayerGVGTransformer(
         ``max_room_area`` of :func:`~sklearn_gvgplace.gvg.segment_rooms`, in
         square metres.
     room_topology : bool, default=False
-        With True, the rooms' shapes in the output (what
-        ``ConfidenceTreeFuser(room_shape=...)`` classifies) are followed by
-        where each room lies among the rooms that touch it
-        (:func:`~sklearn_gvgplace.gvg.room_topology`: how many it touches,
-        its betweenness and the betweenness' rank within the map), which
-        tell a corridor from a room whatever the building's size. Unused
-        when ``room_door_width`` is None.
+        With True, the output's ``room_topology`` gives where each room lies
+        among the rooms it touches (:func:`~sklearn_gvgplace.gvg.room_topology`:
+        how many it touches, its betweenness and the betweenness' rank within
+        the map), for ``ConfidenceTreeFuser(room_topology=...)``. Unused when
+        ``room_door_width`` is None.
     doorway_reach : float, default=0.5
         ``reach`` of :func:`~sklearn_gvgplace.gvg.node_doorways`: the radius
         in metres around a node in which the rooms meeting at it are
@@ -730,6 +747,7 @@ class MultiLayerGVGTransformer(
             rooms=lambda: regions()[0],
             door_rooms=lambda: regions()[1],
             room_shapes=lambda: regions()[2],
+            room_topology=(lambda: regions()[3]) if self.room_topology else None,
         )
 
     def _map_regions(self, graph):
@@ -749,15 +767,8 @@ class MultiLayerGVGTransformer(
             max_rooms=_DOOR_ROOMS,
         )
         shapes = _room_shapes(rooms, clearance, graph.grid.resolution)
-        if self.room_topology:
-            shapes = np.hstack([shapes, _room_topology(rooms)])
-        return node_rooms(graph, rooms), doors, shapes
-
-    def _n_room_features(self):
-        """Columns of the output's ``room_shapes``."""
-        return len(ROOM_SHAPE_FEATURES) + self.room_topology * len(
-            ROOM_TOPOLOGY_FEATURES
-        )
+        topology = _room_topology(rooms) if self.room_topology else None
+        return node_rooms(graph, rooms), doors, shapes, topology
 
     def _regions(self, X, n_jobs):
         """Each row's room and the rooms meeting at it, numbered across the
@@ -771,27 +782,30 @@ class MultiLayerGVGTransformer(
                 prefer="threads",
             )
         )
-        rooms, doors, shapes, offset = [], [], [], 0
+        rooms, doors, shapes, topologies, offset = [], [], [], [], 0
         for g in X.graphs:
             if g.grid is None:
                 # A map without a grid has no rooms (its rows keep their own
                 # probabilities in the room vote) and no doorways.
                 room = np.zeros(g.n_nodes, dtype=np.int64)
                 door = np.zeros((g.n_nodes, _DOOR_ROOMS), dtype=np.int64)
-                shape = np.zeros((0, self._n_room_features()))
+                shape = np.zeros((0, len(ROOM_SHAPE_FEATURES)))
+                topology = np.zeros((0, len(ROOM_TOPOLOGY_FEATURES)))
             else:
-                room, door, shape = next(per_map)
+                room, door, shape, topology = next(per_map)
             # Room 0 of a map (no room) becomes -1; room k, number k - 1
             # after the previous maps' rooms.
             rooms.append(np.where(room > 0, room - 1 + offset, -1))
             doors.append(np.where(door > 0, door - 1 + offset, -1))
             shapes.append(shape)
+            topologies.append(topology)
             offset += shape.shape[0]
         # Rows follow the table's order: entry row_pos[r] of the maps' nodes.
         return (
             np.concatenate(rooms)[X._row_pos],
             np.concatenate(doors)[X._row_pos],
             np.concatenate(shapes),
+            np.concatenate(topologies) if self.room_topology else None,
         )
 
     def _check_table(self, X):

@@ -2,13 +2,17 @@
 
 import numpy as np
 import pytest
-from _room_pipelines import room_pipeline, two_buildings
+from _room_pipelines import (
+    reference_room_classifier,
+    room_pipeline,
+    training_rooms,
+    two_buildings,
+)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.special import log_softmax
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
-from sklearn.preprocessing import StandardScaler
 
 from sklearn_gvgplace import (
     LayeredGraph,
@@ -91,13 +95,9 @@ def test_the_fuser_learns_the_rooms_shapes_and_adds_them_to_the_vote(buildings, 
     # The reference: each room of the labelled rows labelled by their
     # majority, a standardised logistic regression on its shape, each room
     # weighted by its labelled rows ("nodes") or equally ("rooms").
-    train = (y != -1) & (rooms >= 0)
-    ids = np.unique(rooms[train])
-    codes = np.searchsorted(fuser.classes_, y)
-    label = np.array([np.bincount(codes[train & (rooms == r)]).argmax() for r in ids])
-    size = np.array([np.sum(train & (rooms == r)) for r in ids], dtype=float)
+    ids, label, size = training_rooms(y, rooms, fuser.classes_)
     room_weight = size if weight == "nodes" else np.ones(ids.size)
-    ref = make_pipeline(StandardScaler(), LogisticRegression(max_iter=1000))
+    ref = reference_room_classifier()
     ref.fit(shapes[ids], label, logisticregression__sample_weight=room_weight)
     prior = np.bincount(label, weights=room_weight, minlength=fuser.classes_.size)
     prior /= room_weight.sum()
@@ -200,8 +200,6 @@ def test_counting_rooms_by_their_nodes_lets_the_big_rooms_decide():
 
 @pytest.mark.parametrize("as_pipeline", [False, True])
 def test_another_shape_model_gets_the_rooms_weights(as_pipeline):
-    from sklearn.linear_model import LogisticRegression
-    from sklearn.pipeline import make_pipeline
 
     from sklearn_gvgplace.fusion._room_shape import fit_room_shape_classifier
 
@@ -219,46 +217,3 @@ def test_another_shape_model_gets_the_rooms_weights(as_pipeline):
     )
     assert fitted is not model and not hasattr(model, "classes_")
     np.testing.assert_allclose(fitted.predict_proba(shapes), [prior] * 10, atol=1e-3)
-
-
-def test_room_topology_follows_the_shapes_into_the_classifier(buildings, tmp_path):
-    from sklearn_gvgplace.gvg import (
-        ROOM_SHAPE_FEATURES,
-        ROOM_TOPOLOGY_FEATURES,
-        room_topology,
-        segment_rooms,
-    )
-
-    # A third map without a grid: its rows are in no room, with or without
-    # the topology.
-    bare = buildings[0]._replace(grid=None, name="no grid")
-    X = NodeTable.from_graphs([*buildings, bare])
-    shapes_only = pipeline(1.0)
-    with_topology = pipeline(1.0).set_params(gvg__room_topology=True)
-    plain = shapes_only[0].transform(X)
-    layered = with_topology[0].transform(X)
-    n_shape = len(ROOM_SHAPE_FEATURES)
-    assert plain.room_shapes.shape[1] == n_shape
-    assert layered.room_shapes.shape == (
-        plain.room_shapes.shape[0],
-        n_shape + len(ROOM_TOPOLOGY_FEATURES),
-    )
-    np.testing.assert_array_equal(layered.room_shapes[:, :n_shape], plain.room_shapes)
-    np.testing.assert_array_equal(layered.rooms, plain.rooms)
-    assert (layered.rooms[X.map_ids == 2] == -1).all()
-    # The columns after the shapes are room_topology of each map's rooms,
-    # in the numbering across the maps.
-    per_map = [room_topology(segment_rooms(g.grid, door_width=0.9)) for g in buildings]
-    np.testing.assert_allclose(layered.room_shapes[:, n_shape:], np.vstack(per_map))
-    # The fuser's classifier learns all the columns, and they survive saving.
-    fitted = with_topology.fit(X, X.labels)
-    assert (
-        fitted[-1].room_shape_classifier_[-1].coef_.shape[1]
-        == layered.room_shapes.shape[1]
-    )
-    save_model(fitted, tmp_path / "topology.safetensors")
-    loaded = load_model(tmp_path / "topology.safetensors")
-    assert loaded.get_params()["gvg__room_topology"] is True
-    np.testing.assert_allclose(loaded.predict_proba(X), fitted.predict_proba(X))
-    assert make_gvg_pipeline(room_topology=True).get_params()["gvg__room_topology"]
-    assert not make_gvg_pipeline().get_params()["gvg__room_topology"]
