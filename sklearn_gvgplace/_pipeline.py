@@ -135,7 +135,10 @@ def make_gvg_pipeline(
         among the rooms it touches (:func:`~sklearn_gvgplace.gvg.room_topology`)
         says, with this weight, whether the room is a corridor; the
         transformer computes the topology when it is positive. Measured on
-        the protocols in ``docs/results.md``; off by default.
+        the protocols in ``docs/results.md``: 0.5 gives 88.6 % against
+        86.9 over three draws of the synthetic buildings, 1.0 less on the
+        shipped draw; off by default until the shipped model is rebuilt
+        with it.
     doorway_class : int, str or None, default=4
         ``doorway_class`` of the fuser: when the training labels have this
         class, a node in a narrow passage where rooms of different labels
