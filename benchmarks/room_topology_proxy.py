@@ -26,41 +26,27 @@ import argparse
 import time
 
 import numpy as np
+from _run_files import DEFAULT_DATA
 
+from sklearn_gvgplace import MultiLayerGVGTransformer, NodeTable
 from sklearn_gvgplace.experiments import load_real_maps, make_synthetic_training_set
 from sklearn_gvgplace.fusion._room_shape import (
     fit_room_shape_classifier,
     room_shape_log_likelihood,
 )
-from sklearn_gvgplace.gvg import node_rooms, room_topology
-from sklearn_gvgplace.gvg._rooms import _room_shapes, _segment_rooms
-
-DEFAULT_DATA = "../shared/data"
 
 # The corridors' label in the paper's classes.
 CORRIDOR = 3
 
 
-def room_table(graphs, door_width=0.9, max_room_area=20.0):
+def room_table(graphs):
     """Shapes and topology of every room of ``graphs``, numbered across them,
-    and each node's room (-1: none), label and map."""
-    shapes, topology, rooms, labels, maps, offset = [], [], [], [], [], 0
-    for k, g in enumerate(graphs):
-        cells, clearance = _segment_rooms(
-            g.grid, door_width=door_width, max_room_area=max_room_area
-        )
-        shapes.append(_room_shapes(cells, clearance, g.grid.resolution))
-        topology.append(room_topology(cells))
-        room = node_rooms(g, cells)
-        rooms.append(np.where(room > 0, room - 1 + offset, -1))
-        labels.append(np.asarray(g.labels))
-        maps.append(np.full(g.n_nodes, k))
-        offset += shapes[-1].shape[0]
-    return (
-        np.vstack(shapes),
-        np.vstack(topology),
-        *(np.concatenate(a) for a in (rooms, labels, maps)),
-    )
+    and each node's room (-1: none), label and map: the rooms the pipeline's
+    transformer makes (door width 0.9 m, rooms of at most 20 m2)."""
+    table = NodeTable.from_graphs(graphs)
+    gvg = MultiLayerGVGTransformer(room_door_width=0.9, room_topology=True)
+    rooms, _, shapes, topology = gvg._regions(table, n_jobs=1)
+    return shapes, topology, rooms, np.asarray(table.labels), table.map_ids
 
 
 def by_class(args):

@@ -499,7 +499,7 @@ def room_topology(rooms):
     --------
     room_shapes : what the rooms' outlines say.
     sklearn_gvgplace.MultiLayerGVGTransformer : ``room_topology=True``
-        appends these columns to the rooms' shapes.
+        gives them for every room of its output (``LayeredGraph.room_topology``).
 
     Examples
     --------
