@@ -17,6 +17,7 @@ from pathlib import Path
 
 import torch
 
+from sklearn_gvgplace._cli import _versions
 from sklearn_gvgplace.datasets import make_buildings
 from sklearn_gvgplace.experiments import (
     DEFAULT_N_SYNTHETIC,
@@ -247,6 +248,8 @@ def main(argv=None):
             )
     print(f"wall time {time.perf_counter() - start:.1f} s")
     if args.json:
+        # Which machine: the same seeds give other networks on another CPU.
+        results["machine"] = _versions()
         args.json.write_text(json.dumps(results, indent=1))
 
 

@@ -7,7 +7,9 @@ from a file are left blank for that column.
 Run: ``python benchmarks/combine_generalization.py "default=d.json"
 "SPCoGVG=b.json:SPCoGVG" ... > tables.md``; ``--summary`` prints one line
 per NAME instead: mean accuracy (worst map) per protocol, with the mean
-majority-class rate as the first line.
+majority-class rate as the first line. Files written on different
+machines (their ``"machine"`` record, absent in older files) are named on
+stderr: the same seeds train other networks on another CPU.
 """
 
 import json
@@ -52,12 +54,18 @@ def main(argv=None):
     names = []
     merged = {}
     descriptions = {}
+    machines = {}
     for arg in argv:
         name, _, source = arg.partition("=")
         names.append(name)
         path, _, estimator = source.partition(":")
         with open(path) as fh:
             results = json.load(fh)
+        machine = results.get("machine", {})
+        machines[path] = (
+            machine.get("cpu", "unrecorded"),
+            machine.get("torch_cpu_capability", "unrecorded"),
+        )
         for protocol in results["protocols"]:
             descriptions[protocol["name"]] = protocol["description"]
             rows = [
@@ -74,6 +82,12 @@ def main(argv=None):
         for p in ORDER
         if p in merged
     ]
+    if len(set(machines.values())) > 1:
+        # The same seeds train other networks on another CPU: a difference
+        # between these files is partly the machines'.
+        print("note: the runs come from different machines:", file=sys.stderr)
+        for path, (cpu, capability) in machines.items():
+            print(f"  {path}: {cpu}, {capability}", file=sys.stderr)
     if summary:
         print(summary_table(protocols, list(dict.fromkeys(names))))
     else:

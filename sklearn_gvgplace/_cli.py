@@ -1,6 +1,7 @@
 """The ``gvgplace`` command line: demo, experiment, classify and building."""
 
 import argparse
+import hashlib
 import io
 import json
 import os
@@ -81,7 +82,35 @@ def _versions():
         "torch": torch.__version__,
         "skorch": skorch.__version__,
         "platform": platform.platform(),
+        # Networks trained with the same seeds differ between CPUs (the
+        # kernels torch picks differ), so runs say which CPU they ran on.
+        "cpu": _cpu_model(),
+        "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "torch_threads": torch.get_num_threads(),
     }
+
+
+def _cpu_model():
+    """The CPU's name, family/model/stepping and a digest of its flags."""
+    fields = {}
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                key, _, value = line.partition(":")
+                key = key.strip()
+                if not key:  # the first processor's block ends here
+                    break
+                fields[key] = value.strip()
+    except OSError:
+        pass
+    if "model name" not in fields:
+        return platform.processor() or platform.machine()
+    flags = hashlib.sha1(fields.get("flags", "").encode()).hexdigest()[:8]
+    return (
+        f"{fields['model name']} (family {fields.get('cpu family', '?')} model "
+        f"{fields.get('model', '?')} stepping {fields.get('stepping', '?')}, "
+        f"flags {flags})"
+    )
 
 
 def _json_ready(value):

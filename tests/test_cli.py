@@ -30,6 +30,8 @@ def test_demo_quick_end_to_end(tmp_path, capsys):
     record = json.loads((out / "results.json").read_text())
     assert record["parameters"]["quick"] is True
     assert {"versions", "wall_time_s", "runs", "layer_sizes"} <= set(record)
+    # Which CPU: the same seeds train other networks on another one.
+    assert record["versions"]["cpu"] and record["versions"]["torch_cpu_capability"]
     run = record["runs"][0]
     for key in ("L1 lambda=0", "L3 lambda=1", "fused lambda=1", "SVM", "AdaBoost"):
         assert 0 <= run["average"][key] <= 1
