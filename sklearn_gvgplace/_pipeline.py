@@ -26,7 +26,7 @@ def make_gvg_pipeline(
     room_door_width=0.9,
     room_shape=0.5,
     room_shape_weight="nodes",
-    room_topology=0.0,
+    room_topology=0.5,
     doorway_class=4,
     n_seeds=1,
     random_state=None,
@@ -57,7 +57,10 @@ def make_gvg_pipeline(
     beats Algorithm 2's choice of one layer per node on the same networks.
     After the fusion the nodes of each room vote (``room_vote``): the
     rooms are the map's occupancy grid split at its doors, and the vote adds
-    about three points on the mean of the protocols. Then a node where
+    about three points on the mean of the protocols; what a room's shape
+    (``room_shape``) and its place among the rooms it touches
+    (``room_topology``, whether it is a corridor) say are two more voices
+    in it. Then a node where
     rooms of different labels meet, in a narrow passage, becomes a doorway
     (``doorway_class``), a class the networks hardly ever predict.
     :func:`make_paper_pipeline`
@@ -130,15 +133,15 @@ def make_gvg_pipeline(
         its labelled nodes when the classifier of the rooms' shapes is
         fitted (``"rooms"``: one each, the recipe of before, which let the
         slivers between furniture outweigh the whole rooms).
-    room_topology : float, default=0.0
+    room_topology : float, default=0.5
         ``room_topology`` of the fuser: a classifier of where each room lies
         among the rooms it touches (:func:`~sklearn_gvgplace.gvg.room_topology`)
         says, with this weight, whether the room is a corridor; the
         transformer computes the topology when it is positive. Measured on
         the protocols in ``docs/results.md``: 0.5 gives 88.6 % against
-        86.9 over three draws of the synthetic buildings, 1.0 less on the
-        shipped draw; off by default until the shipped model is rebuilt
-        with it.
+        86.9 without it over three draws of the synthetic buildings
+        (75 against 72 of 78 maps above their majority rates), 1.0 less on
+        the shipped draw. 0 switches it off (the recipe of before).
     doorway_class : int, str or None, default=4
         ``doorway_class`` of the fuser: when the training labels have this
         class, a node in a narrow passage where rooms of different labels

@@ -188,7 +188,10 @@ def test_the_topology_classifier_survives_saving(buildings, tmp_path):
 def test_make_gvg_pipeline_turns_the_topology_on_in_both_steps():
     on = make_gvg_pipeline(room_topology=1.0).get_params()
     assert on["gvg__room_topology"] is True and on["fuse__room_topology"] == 1.0
-    off = make_gvg_pipeline().get_params()
+    default = make_gvg_pipeline().get_params()
+    assert default["gvg__room_topology"] is True
+    assert default["fuse__room_topology"] == 0.5
+    off = make_gvg_pipeline(room_topology=0.0).get_params()
     assert off["gvg__room_topology"] is False and off["fuse__room_topology"] == 0.0
     no_vote = make_gvg_pipeline(room_topology=1.0, room_vote=0).get_params()
     assert no_vote["gvg__room_topology"] is False
