@@ -409,6 +409,9 @@ def test_stratified_sets_hold_every_style_once_per_block():
     low=st.floats(0.5, 3.0),
     width=st.floats(0.0, 2.5),
 )
+# A range a few ulps wide, which hypothesis found: the parts cannot be told
+# apart there, the count and the bounds still hold.
+@example(n=6, seed=0, low=2.9999999999999996, width=1.0)
 def test_stratified_widths_spread_over_the_range(n, seed, low, width):
     high = min(low + width, 3.0)
     drawn = _stratified_draws(
@@ -422,7 +425,7 @@ def test_stratified_widths_spread_over_the_range(n, seed, low, width):
     if low > 1.0:
         assert len(wide) in (n // 2, (n + 1) // 2)
         # ... one in each equal part of the range.
-        if high > low and len(wide):
+        if high - low > 1e-9 * high and len(wide):
             parts = np.floor((wide - low) / (high - low) * len(wide)).astype(int)
             parts = np.minimum(parts, len(wide) - 1)
             assert parts.tolist() == list(range(len(wide)))
