@@ -138,10 +138,11 @@ def make_gvg_pipeline(
         among the rooms it touches (:func:`~sklearn_gvgplace.gvg.room_topology`)
         says, with this weight, whether the room is a corridor; the
         transformer computes the topology when it is positive. Measured on
-        the protocols in ``docs/results.md``: 0.5 gives 88.6 % against
-        86.9 without it over three draws of the synthetic buildings
-        (75 against 72 of 78 maps above their majority rates), 1.0 less on
-        the shipped draw. 0 switches it off (the recipe of before).
+        the protocols in ``docs/results.md``, both on one machine: 0.5
+        gives 90.3 % against 88.7 without it over three draws of the
+        synthetic buildings (77 against 72 of 78 maps above their majority
+        rates), 0.9 points less on the shipped draw; 1.0 did worse. 0
+        switches it off (the recipe of before).
     doorway_class : int, str or None, default=4
         ``doorway_class`` of the fuser: when the training labels have this
         class, a node in a narrow passage where rooms of different labels
