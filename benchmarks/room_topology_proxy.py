@@ -131,6 +131,7 @@ def main():
         "shapes + topology": [],
         "shapes, ratio": [],
         "shapes + corridor voice, ratio": [],
+        "shapes + shape-topology voice": [],
     }
     all_rooms = np.arange(r_shape.shape[0])
     for draw in args.draws:
@@ -168,9 +169,28 @@ def main():
             weight="nodes",
         )
         voice = room_shape_log_likelihood(binary, binary_prior, r_topo, all_rooms, 2)
+        shape_ratio = ratio.copy()
         ratio[:, corridor] += voice[:, [1]]
         ratio[:, ~corridor] += voice[:, [0]]
         room_classes["shapes + corridor voice, ratio"] = classes[ratio.argmax(axis=1)]
+        # The voice hearing the room's shape as well as its topology: a
+        # cluttered lab's segments lie among many rooms like a corridor, but
+        # are not long and narrow.
+        binary, binary_prior, _ = fit_room_shape_classifier(
+            np.hstack([s_shape, s_topo]),
+            s_room[train],
+            (s_label[train] == CORRIDOR).astype(np.int64),
+            2,
+            weight="nodes",
+        )
+        voice = room_shape_log_likelihood(
+            binary, binary_prior, np.hstack([r_shape, r_topo]), all_rooms, 2
+        )
+        shape_ratio[:, corridor] += voice[:, [1]]
+        shape_ratio[:, ~corridor] += voice[:, [0]]
+        room_classes["shapes + shape-topology voice"] = classes[
+            shape_ratio.argmax(axis=1)
+        ]
         for name, room_class in room_classes.items():
             accuracy = [
                 np.mean(
@@ -182,9 +202,15 @@ def main():
             ]
             results[name].append(np.mean(accuracy))
             above = sum(a > m for a, m in zip(accuracy, majority))
+            node_class = room_class[r_room[scored]]
+            recall = {
+                label: np.mean(node_class[r_label[scored] == label] == label) * 100
+                for label in (2, CORRIDOR)
+            }
             print(
                 f"draw {draw} {name:30s} mean {np.mean(accuracy):5.1f} "
-                f"({above}/{len(names)} above majority) | "
+                f"({above}/{len(names)} above majority; recall of class 2 "
+                f"{recall[2]:3.0f}, of corridors {recall[CORRIDOR]:3.0f}) | "
                 + " ".join(f"{a:4.0f}" for a in accuracy),
                 flush=True,
             )

@@ -464,7 +464,7 @@ ROOM_TOPOLOGY_FEATURES = (
 )
 
 
-def room_topology(rooms):
+def room_topology(rooms, *, resolution=None, min_area=0.0):
     """Where each room of a map lies in the graph of the rooms that touch.
 
     What a room's place among the others says of what it is, whatever the
@@ -483,11 +483,25 @@ def room_topology(rooms):
       from 0 (the least) to 1 (the most), ties sharing their mean rank: the
       same scale on every map.
 
+    Furniture cuts slivers out of a cluttered room (pockets of a square
+    metre between desks and cupboards), and each sliver it cuts adds to
+    the rooms it touches, so that the middle of a lab full of benches
+    touches as many regions as a corridor. With ``min_area > 0``, a region
+    smaller than ``min_area`` square metres is counted as part of the
+    neighbour it shares the longest boundary with (the smallest first, and
+    on until every group is large enough or has no neighbour left), and
+    every room takes the topology of its group.
+
     Parameters
     ----------
     rooms : ndarray of shape (n_rows, n_cols)
         A segmentation of a map's grid (:func:`segment_rooms`): 0 for no
         room, rooms numbered from 1.
+    resolution : float, default=None
+        Side of a cell in metres; needed when ``min_area > 0``.
+    min_area : float, default=0.0
+        Regions smaller than this, in square metres, join a neighbour
+        before the topology is computed; 0 keeps every region as it is.
 
     Returns
     -------
@@ -520,6 +534,21 @@ def room_topology(rooms):
     [3, 1, 1, 1]
     >>> bool(topology[:, 2].argmax() == corridor)  # the corridor ranks first
     True
+
+    A shelf in the first office cuts off a 1.2 m x 1.2 m pocket behind
+    it, reached through a 0.4 m gap: the pocket is a region of its own, and
+    the office touches two. Counted as part of the office, it leaves the
+    office a dead end again:
+
+    >>> occ[90:92, 10:36] = True                 # the shelf
+    >>> occ[92:116, 34:36] = True                # its side
+    >>> occ[90:92, 18:26] = False                # the gap
+    >>> rooms = segment_rooms(OccupancyGrid.from_occupied(occ, resolution=0.05))
+    >>> np.expm1(room_topology(rooms)[:, 0]).round().astype(int).tolist()
+    [3, 2, 1, 1, 1]
+    >>> merged = room_topology(rooms, resolution=0.05, min_area=4.0)
+    >>> np.expm1(merged[:, 0]).round().astype(int).tolist()
+    [3, 1, 1, 1, 1]
     """
     rooms = np.asarray(rooms)
     if rooms.ndim != 2 or not np.issubdtype(rooms.dtype, np.integer):
@@ -527,10 +556,66 @@ def room_topology(rooms):
             "room_topology: rooms must be a 2-D integer array (a segmentation "
             f"of a grid), got {rooms.dtype} of shape {rooms.shape}."
         )
-    return _room_topology(rooms)
+    min_area = _check_length(
+        min_area, "min_area", allow_zero=True, caller="room_topology"
+    )
+    if min_area > 0:
+        if resolution is None:
+            raise ValueError(
+                f"room_topology: min_area={min_area} is in square metres and "
+                "needs the grid's resolution (the side of a cell in metres)."
+            )
+        resolution = _check_length(resolution, "resolution", caller="room_topology")
+    return _room_topology(rooms, resolution=resolution, min_area=min_area)
 
 
-def _room_topology(rooms):
+def _room_groups(n_rooms, edges, boundary, area, min_area):
+    """The group of every room once each region smaller than ``min_area``
+    has joined the neighbour it shares the longest boundary with.
+
+    Regions are taken from the smallest; a group that is still too small
+    joins on. Ties go to the larger neighbour, then to the lower number,
+    so the result does not depend on the order of ``edges``.
+    """
+    group = np.arange(n_rooms)
+    if min_area <= 0:
+        return group
+    # Boundary length with each neighbouring group, for the groups' roots.
+    touching = [{} for _ in range(n_rooms)]
+    for (a, b), length in zip(edges.tolist(), boundary.tolist()):
+        touching[a][b] = touching[b][a] = length
+    group_area = area.astype(np.float64)
+
+    def root(i):
+        while group[i] != i:
+            group[i] = group[group[i]]
+            i = group[i]
+        return i
+
+    for room in np.argsort(area, kind="stable").tolist():
+        if area[room] >= min_area:
+            break
+        small = root(room)
+        if group_area[small] == 0 or group_area[small] >= min_area:
+            continue
+        if not touching[small]:
+            continue
+        into = max(
+            touching[small],
+            key=lambda k: (touching[small][k], group_area[k], -k),
+        )
+        group[small] = into
+        group_area[into] += group_area[small]
+        for other, length in touching[small].items():
+            del touching[other][small]
+            if other != into:
+                touching[into][other] = touching[into].get(other, 0) + length
+                touching[other][into] = touching[into][other]
+        touching[small] = {}
+    return np.array([root(i) for i in range(n_rooms)])
+
+
+def _room_topology(rooms, *, resolution=None, min_area=0.0):
     """:func:`room_topology` of a checked segmentation."""
     import networkx as nx
     from scipy.stats import rankdata
@@ -543,11 +628,18 @@ def _room_topology(rooms):
     for a, b in ((rooms[:-1], rooms[1:]), (rooms[:, :-1], rooms[:, 1:])):
         meet = (a > 0) & (b > 0) & (a != b)
         pairs.append(np.sort(np.stack([a[meet], b[meet]], axis=1), axis=1))
-    edges = np.unique(np.concatenate(pairs), axis=0) - 1
-    present = np.zeros(n_rooms, dtype=bool)
-    present[np.unique(rooms[rooms > 0]) - 1] = True
+    edges, boundary = np.unique(np.concatenate(pairs), axis=0, return_counts=True)
+    edges = edges - 1
+    cells = np.bincount(rooms.ravel(), minlength=n_rooms + 1)[1:]
+    present = cells > 0
+    if min_area > 0:
+        group = _room_groups(n_rooms, edges, boundary, cells * resolution**2, min_area)
+        edges = group[edges]
+        edges = np.unique(np.sort(edges[edges[:, 0] != edges[:, 1]], axis=1), axis=0)
+    else:
+        group = np.arange(n_rooms)
     graph = nx.Graph()
-    graph.add_nodes_from(np.flatnonzero(present).tolist())
+    graph.add_nodes_from(np.unique(group[present]).tolist())
     graph.add_edges_from(edges.tolist())
     n_present = graph.number_of_nodes()
     sources = (
@@ -558,5 +650,7 @@ def _room_topology(rooms):
     betweenness = np.fromiter(centrality.values(), dtype=np.float64, count=n_present)
     degree = np.array([graph.degree(i) for i in index], dtype=np.float64)
     rank = (rankdata(betweenness) - 1) / max(n_present - 1, 1)
-    out[index] = np.stack([np.log1p(degree), betweenness, rank], axis=1)
+    by_group = np.zeros((n_rooms, len(ROOM_TOPOLOGY_FEATURES)))
+    by_group[index] = np.stack([np.log1p(degree), betweenness, rank], axis=1)
+    out[present] = by_group[group[present]]
     return out

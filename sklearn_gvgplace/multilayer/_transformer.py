@@ -490,6 +490,11 @@ class MultiLayerGVGTransformer(
         how many it touches, its betweenness and the betweenness' rank within
         the map), for ``ConfidenceTreeFuser(room_topology=...)``. Unused when
         ``room_door_width`` is None.
+    room_topology_min_area : float, default=0.0
+        ``min_area`` of :func:`~sklearn_gvgplace.gvg.room_topology`, in square
+        metres: regions smaller than this (the slivers furniture cuts off a
+        room) count, for the topology only, as part of the neighbour they
+        share the longest boundary with. 0 keeps every region.
     doorway_reach : float, default=0.5
         ``reach`` of :func:`~sklearn_gvgplace.gvg.node_doorways`: the radius
         in metres around a node in which the rooms meeting at it are
@@ -544,6 +549,7 @@ class MultiLayerGVGTransformer(
         "room_door_width": [Interval(Real, 0, None, closed="neither"), None],
         "room_max_area": [Interval(Real, 0, None, closed="neither")],
         "room_topology": ["boolean"],
+        "room_topology_min_area": [Interval(Real, 0, None, closed="left")],
         "doorway_reach": [Interval(Real, 0, None, closed="neither")],
         "doorway_max_clearance": [Interval(Real, 0, None, closed="neither")],
         "n_jobs": [Integral, None],
@@ -567,6 +573,7 @@ class MultiLayerGVGTransformer(
         room_door_width=None,
         room_max_area=20.0,
         room_topology=False,
+        room_topology_min_area=0.0,
         doorway_reach=0.5,
         doorway_max_clearance=0.7,
         n_jobs=None,
@@ -586,6 +593,7 @@ class MultiLayerGVGTransformer(
         self.room_door_width = room_door_width
         self.room_max_area = room_max_area
         self.room_topology = room_topology
+        self.room_topology_min_area = room_topology_min_area
         self.doorway_reach = doorway_reach
         self.doorway_max_clearance = doorway_max_clearance
         self.n_jobs = n_jobs
@@ -767,7 +775,15 @@ class MultiLayerGVGTransformer(
             max_rooms=_DOOR_ROOMS,
         )
         shapes = _room_shapes(rooms, clearance, graph.grid.resolution)
-        topology = _room_topology(rooms) if self.room_topology else None
+        topology = (
+            _room_topology(
+                rooms,
+                resolution=graph.grid.resolution,
+                min_area=self.room_topology_min_area,
+            )
+            if self.room_topology
+            else None
+        )
         return node_rooms(graph, rooms), doors, shapes, topology
 
     def _regions(self, X, n_jobs):
