@@ -62,6 +62,27 @@ def test_the_transformer_gives_each_room_its_topology(buildings):
     np.testing.assert_allclose(layered.room_topology, np.vstack(per_map))
 
 
+def test_the_transformer_merges_slivers_for_the_topology_only(buildings):
+    X = NodeTable.from_graphs(buildings)
+    plain = pipeline()[0].transform(X)
+    merged = pipeline()[0].set_params(room_topology_min_area=4.0).transform(X)
+    # The rooms and their shapes stay; only the topology counts slivers
+    # as part of a neighbour.
+    np.testing.assert_array_equal(merged.rooms, plain.rooms)
+    np.testing.assert_array_equal(merged.room_shapes, plain.room_shapes)
+    per_map = [
+        room_topology(
+            segment_rooms(g.grid, door_width=0.9),
+            resolution=g.grid.resolution,
+            min_area=4.0,
+        )
+        for g in buildings
+    ]
+    np.testing.assert_allclose(merged.room_topology, np.vstack(per_map))
+    # These furnished buildings have slivers, so the merging shows.
+    assert not np.allclose(merged.room_topology, plain.room_topology)
+
+
 def test_the_topology_speaks_of_corridors_only(buildings):
     X = NodeTable.from_graphs(buildings)
     y = X.labels.copy()

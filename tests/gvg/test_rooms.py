@@ -431,3 +431,104 @@ def test_room_topology_without_rooms_and_bad_input():
         room_topology(np.zeros((5, 5)))
     with pytest.raises(ValueError, match="2-D integer array"):
         room_topology(np.zeros(5, dtype=int))
+
+
+# A segmentation of a small grid into blocks of random sizes: the rows and
+# columns are cut at random places and every block gets a number (a few
+# numbers repeat, so some rooms are not rectangles; 0 is no room).
+block_rooms_strategy = st.tuples(
+    st.lists(st.integers(1, 5), min_size=1, max_size=6),
+    st.lists(st.integers(1, 5), min_size=1, max_size=6),
+    st.randoms(use_true_random=False),
+)
+
+
+def block_rooms(spec):
+    heights, widths, rng = spec
+    labels = np.array(
+        [
+            [rng.choice([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]) for _ in widths]
+            for _ in heights
+        ],
+        dtype=np.int64,
+    )
+    return np.repeat(np.repeat(labels, heights, axis=0), widths, axis=1)
+
+
+def room_neighbours(rooms):
+    """Each room's set of touching rooms (4-neighbourhood of cells)."""
+    touching = {}
+    for a, b in ((rooms[:-1], rooms[1:]), (rooms[:, :-1], rooms[:, 1:])):
+        meet = (a > 0) & (b > 0) & (a != b)
+        for x, y in zip(a[meet].tolist(), b[meet].tolist()):
+            touching.setdefault(x, set()).add(y)
+            touching.setdefault(y, set()).add(x)
+    return touching
+
+
+@SETTINGS
+@given(block_rooms_strategy, st.floats(0.5, 30.0))
+def test_merging_slivers_keeps_what_it_should(spec, min_area):
+    rooms = block_rooms(spec)
+    plain = room_topology(rooms)
+    # Without a minimum area the resolution changes nothing.
+    np.testing.assert_array_equal(
+        room_topology(rooms, resolution=0.3, min_area=0.0), plain
+    )
+    merged = room_topology(rooms, resolution=1.0, min_area=min_area)
+    assert merged.shape == plain.shape and np.isfinite(merged).all()
+    assert (merged[:, 1:] >= 0).all() and (merged[:, 1:] <= 1).all()
+    area = np.bincount(rooms.ravel(), minlength=plain.shape[0] + 1)[1:]
+    assert not merged[area == 0].any()
+    touching = room_neighbours(rooms)
+    for room in np.flatnonzero(area).tolist():
+        neighbours = touching.get(room + 1, set())
+        # A large room among large rooms keeps every neighbour.
+        if area[room] >= min_area and all(area[k - 1] >= min_area for k in neighbours):
+            assert merged[room, 0] == plain[room, 0]
+        # A sliver touching one room only is part of it.
+        if area[room] < min_area and len(neighbours) == 1:
+            (only,) = neighbours
+            np.testing.assert_array_equal(merged[room], merged[only - 1])
+
+
+@SETTINGS
+@given(block_rooms_strategy)
+def test_merging_everything_leaves_no_neighbour(spec):
+    # No group ever reaches an area above the whole map's: every piece of
+    # touching rooms becomes one group, which touches nothing.
+    rooms = block_rooms(spec)
+    merged = room_topology(rooms, resolution=1.0, min_area=float(rooms.size + 1))
+    present = np.bincount(rooms.ravel(), minlength=merged.shape[0] + 1)[1:] > 0
+    np.testing.assert_array_equal(merged[present, :2], 0.0)
+
+
+def test_a_sliver_joins_the_room_it_shares_most_boundary_with():
+    # Rooms 1 and 3 (4 x 4 cells) with a 1 x 2 sliver (room 2) between
+    # them, touching room 1 along 2 cells and room 3 along 1.
+    rooms = np.zeros((4, 9), dtype=np.int64)
+    rooms[:, 0:4] = 1
+    rooms[0:2, 4] = 2
+    rooms[:, 5:9] = 3
+    rooms[0, 5] = 2
+    rooms[:, 4][2:] = 1
+    area_of = np.bincount(rooms.ravel())
+    assert area_of[2] == 3
+    merged = room_topology(rooms, resolution=1.0, min_area=4.0)
+    # The sliver is part of room 1, which touches room 3: a chain of two.
+    np.testing.assert_array_equal(merged[1], merged[0])
+    np.testing.assert_allclose(np.expm1(merged[:, 0]), [1, 1, 1])
+    # The same sliver at 0.1 m cells: 0.03 m2, and every room 0.16 m2 or
+    # less, so all three join into one.
+    tiny = room_topology(rooms, resolution=0.1, min_area=4.0)
+    np.testing.assert_array_equal(tiny[:, :2], 0.0)
+
+
+def test_room_topology_min_area_errors():
+    rooms = np.ones((3, 3), dtype=np.int64)
+    with pytest.raises(ValueError, match="needs the grid's resolution"):
+        room_topology(rooms, min_area=4.0)
+    with pytest.raises(ValueError, match="min_area must be a finite number >= 0"):
+        room_topology(rooms, resolution=0.05, min_area=-1.0)
+    with pytest.raises(ValueError, match="resolution must be a finite number > 0"):
+        room_topology(rooms, resolution=0.0, min_area=4.0)
