@@ -66,21 +66,15 @@ def _log(args, message):
 
 
 def _versions():
-    import scipy
-    import sklearn
-    import skorch
+    """The libraries a saved model records, and the machine a run ran on."""
     import torch
 
     from . import __version__
+    from .persistence._api import _library_versions
 
     return {
         "sklearn_gvgplace": __version__,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "scikit-learn": sklearn.__version__,
-        "torch": torch.__version__,
-        "skorch": skorch.__version__,
+        **_library_versions(),
         "platform": platform.platform(),
         # Networks trained with the same seeds differ between CPUs (the
         # kernels torch picks differ), so runs say which CPU they ran on.
