@@ -39,12 +39,15 @@ from sklearn_gvgplace.fusion._room_shape import (
 CORRIDOR = 3
 
 
-def room_table(graphs):
+def room_table(graphs, min_area=0.0):
     """Shapes and topology of every room of ``graphs``, numbered across them,
     and each node's room (-1: none), label and map: the rooms the pipeline's
-    transformer makes (door width 0.9 m, rooms of at most 20 m2)."""
+    transformer makes (door width 0.9 m, rooms of at most 20 m2; for the
+    topology, regions under ``min_area`` m2 merged into a neighbour)."""
     table = NodeTable.from_graphs(graphs)
-    gvg = MultiLayerGVGTransformer(room_door_width=0.9, room_topology=True)
+    gvg = MultiLayerGVGTransformer(
+        room_door_width=0.9, room_topology=True, room_topology_min_area=min_area
+    )
     rooms, _, shapes, topology = gvg._regions(table, n_jobs=1)
     return shapes, topology, rooms, np.asarray(table.labels), table.map_ids
 

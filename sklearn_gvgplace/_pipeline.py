@@ -27,6 +27,7 @@ def make_gvg_pipeline(
     room_shape=0.5,
     room_shape_weight="nodes",
     room_topology=0.5,
+    room_topology_min_area=4.0,
     doorway_class=4,
     n_seeds=1,
     random_state=None,
@@ -143,6 +144,16 @@ def make_gvg_pipeline(
         synthetic buildings (77 against 72 of 78 maps above their majority
         rates), 0.9 points less on the shipped draw; 1.0 did worse. 0
         switches it off (the recipe of before).
+    room_topology_min_area : float, default=4.0
+        ``room_topology_min_area`` of the transformer, in square metres: for
+        the topology only, regions smaller than this (pockets that furniture
+        cuts off a room) count as part of the neighbour they share the
+        longest boundary with, so that the middle of a cluttered lab does
+        not touch as many regions as a corridor. Chosen on synthetic
+        buildings only (4 m2 best of 0, 2, 4, 6 and 8); on the protocols,
+        one machine, three draws: 90.7 % against 90.3 with 0 (every draw
+        as good or better), and the labs of Saarbruecken seq2 52 % right
+        against 47 %. 0 keeps every region (the recipe of before).
     doorway_class : int, str or None, default=4
         ``doorway_class`` of the fuser: when the training labels have this
         class, a node in a narrow passage where rooms of different labels
@@ -246,6 +257,7 @@ def make_gvg_pipeline(
                         else None
                     ),
                     room_topology=bool(room_topology > 0 and room_vote > 0),
+                    room_topology_min_area=room_topology_min_area,
                     n_jobs=n_jobs,
                 ),
             ),

@@ -212,6 +212,7 @@ def test_make_gvg_pipeline_turns_the_topology_on_in_both_steps():
     default = make_gvg_pipeline().get_params()
     assert default["gvg__room_topology"] is True
     assert default["fuse__room_topology"] == 0.5
+    assert default["gvg__room_topology_min_area"] == 4.0
     off = make_gvg_pipeline(room_topology=0.0).get_params()
     assert off["gvg__room_topology"] is False and off["fuse__room_topology"] == 0.0
     no_vote = make_gvg_pipeline(room_topology=1.0, room_vote=0).get_params()

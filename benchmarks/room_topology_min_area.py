@@ -1,0 +1,134 @@
+"""How small a region must be to count, for the rooms' topology, as part of
+its neighbour: ``MultiLayerGVGTransformer(room_topology_min_area=...)``.
+
+A cheap look before end-to-end runs, room by room as in
+``room_topology_proxy.py``: the room-shape classifier of the room vote and
+the corridor voice of the topology (``log(q / prior)`` of each, summed, the
+argmax taken as the room's class) trained on the rooms of synthetic draws
+0-2, with the topology computed after merging the regions smaller than each
+candidate area. The choice is made on synthetic buildings only: tested on
+the rooms of draws 5 and 6, which no candidate trained on. The real maps
+(13, the ipa ones in the paper's classes) are printed after, to see
+whether the choice carries over, not to make it. No network takes part.
+
+    python benchmarks/room_topology_min_area.py --areas 0 2 4 6 8
+
+Prints, per candidate, node accuracy of the rooms' classes, how often
+"corridor or not" is right, and (real maps) the mean over maps, the worst
+map and the recall of class 2.
+"""
+
+import argparse
+import time
+
+import numpy as np
+from _run_files import DEFAULT_DATA
+from room_topology_proxy import CORRIDOR, room_table
+
+from sklearn_gvgplace.experiments import load_real_maps, make_synthetic_training_set
+from sklearn_gvgplace.fusion._room_shape import (
+    fit_room_shape_classifier,
+    room_shape_log_likelihood,
+)
+
+
+def room_classes(train, test):
+    """The class of every test room from the shapes and the corridor voice
+    fitted on the training rooms."""
+    s_shape, s_topo, s_room, s_label = train[:4]
+    t_shape, t_topo = test[:2]
+    labelled = (s_room >= 0) & (s_label >= 0)
+    classes = np.unique(s_label[labelled])
+    codes = np.searchsorted(classes, s_label[labelled])
+    all_rooms = np.arange(t_shape.shape[0])
+    shapes, prior, _ = fit_room_shape_classifier(
+        s_shape, s_room[labelled], codes, classes.size, weight="nodes"
+    )
+    score = room_shape_log_likelihood(shapes, prior, t_shape, all_rooms, classes.size)
+    voice, voice_prior, _ = fit_room_shape_classifier(
+        s_topo,
+        s_room[labelled],
+        (s_label[labelled] == CORRIDOR).astype(np.int64),
+        2,
+        weight="nodes",
+    )
+    said = room_shape_log_likelihood(voice, voice_prior, t_topo, all_rooms, 2)
+    corridor = classes == CORRIDOR
+    score[:, corridor] += said[:, [1]]
+    score[:, ~corridor] += said[:, [0]]
+    return classes[score.argmax(axis=1)]
+
+
+def node_scores(room_class, test):
+    _, _, rooms, labels, maps = test
+    scored = (rooms >= 0) & (labels >= 0)
+    predicted, truth = room_class[rooms[scored]], labels[scored]
+    per_map = [
+        np.mean(predicted[maps[scored] == k] == truth[maps[scored] == k]) * 100
+        for k in np.unique(maps[scored])
+    ]
+    return {
+        "accuracy": np.mean(predicted == truth) * 100,
+        "corridor or not": np.mean((predicted == CORRIDOR) == (truth == CORRIDOR))
+        * 100,
+        "maps": per_map,
+        "class 2": np.mean(predicted[truth == 2] == 2) * 100
+        if np.any(truth == 2)
+        else np.nan,
+    }
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data-dir", default=DEFAULT_DATA)
+    parser.add_argument("--areas", type=float, nargs="+", default=[0, 2, 4, 6, 8])
+    parser.add_argument("--train-draws", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--test-draws", type=int, nargs="+", default=[5, 6])
+    args = parser.parse_args()
+    start = time.perf_counter()
+    train_graphs = {
+        d: make_synthetic_training_set(random_state=d) for d in args.train_draws
+    }
+    test_graphs = [
+        g for d in args.test_draws for g in make_synthetic_training_set(random_state=d)
+    ]
+    real = list(load_real_maps(args.data_dir, ipa_classes="paper").values())
+    print(
+        f"train draws {args.train_draws}, synthetic test draws {args.test_draws} "
+        f"({len(test_graphs)} buildings), {len(real)} real maps "
+        f"({time.perf_counter() - start:.0f} s)",
+        flush=True,
+    )
+    for area in args.areas:
+        synthetic_test, real_test = (
+            room_table(test_graphs, area),
+            room_table(real, area),
+        )
+        synthetic, on_real = [], []
+        for graphs in train_graphs.values():
+            train = room_table(graphs, area)
+            synthetic.append(
+                node_scores(room_classes(train, synthetic_test), synthetic_test)
+            )
+            on_real.append(node_scores(room_classes(train, real_test), real_test))
+        mean = {
+            key: np.mean([s[key] for s in synthetic])
+            for key in ("accuracy", "corridor or not")
+        }
+        map_means = [np.mean(s["maps"]) for s in on_real]
+        worst = min(min(s["maps"]) for s in on_real)
+        corridor = np.mean([s["corridor or not"] for s in on_real])
+        class_2 = np.mean([s["class 2"] for s in on_real])
+        print(
+            f"min_area {area:4.1f} m2 | synthetic test: accuracy "
+            f"{mean['accuracy']:5.1f}, corridor or not "
+            f"{mean['corridor or not']:5.1f} | real maps: mean "
+            f"{np.mean(map_means):5.1f} (worst map {worst:4.1f}), corridor or "
+            f"not {corridor:5.1f}, class-2 recall {class_2:4.1f} "
+            f"({time.perf_counter() - start:.0f} s)",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
