@@ -48,6 +48,7 @@ def test_pretrained_report_describes_the_training_data():
     assert report["parameters"]["fuse__room_shape_weight"] == "'nodes'"
     assert report["parameters"]["gvg__room_topology"] == "True"
     assert report["parameters"]["fuse__room_topology"] == "0.5"
+    assert report["parameters"]["gvg__room_topology_min_area"] == "4.0"
     assert report["synthetic"]["furniture_range"] == "(0.1, 1.0)"
     assert report["synthetic"]["corridor_width_range"] == "(1.0, 2.0)"
     assert "open_plan" not in report["synthetic"]["styles"]
