@@ -67,7 +67,15 @@ def node_scores(room_class, test):
         np.mean(predicted[maps[scored] == k] == truth[maps[scored] == k]) * 100
         for k in np.unique(maps[scored])
     ]
+    majority = [
+        np.bincount(truth[maps[scored] == k]).max() / np.sum(maps[scored] == k) * 100
+        for k in np.unique(maps[scored])
+    ]
     return {
+        "majority": np.bincount(truth).max() / truth.size * 100,
+        "corridor majority": max(np.mean(truth == CORRIDOR), np.mean(truth != CORRIDOR))
+        * 100,
+        "map majority": np.mean(majority),
         "accuracy": np.mean(predicted == truth) * 100,
         "corridor or not": np.mean((predicted == CORRIDOR) == (truth == CORRIDOR))
         * 100,
@@ -99,6 +107,7 @@ def main():
         f"({time.perf_counter() - start:.0f} s)",
         flush=True,
     )
+    majority_printed = False
     for area in args.areas:
         synthetic_test, real_test = (
             room_table(test_graphs, area),
@@ -115,6 +124,16 @@ def main():
             key: np.mean([s[key] for s in synthetic])
             for key in ("accuracy", "corridor or not")
         }
+        if not majority_printed:
+            print(
+                "majority-class rate: synthetic test "
+                f"{synthetic[0]['majority']:5.1f} (corridor or not "
+                f"{synthetic[0]['corridor majority']:5.1f}) | real maps, mean "
+                f"over maps {on_real[0]['map majority']:5.1f} (corridor or not, "
+                f"all nodes {on_real[0]['corridor majority']:5.1f})",
+                flush=True,
+            )
+            majority_printed = True
         map_means = [np.mean(s["maps"]) for s in on_real]
         worst = min(min(s["maps"]) for s in on_real)
         corridor = np.mean([s["corridor or not"] for s in on_real])

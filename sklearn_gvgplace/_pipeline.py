@@ -140,10 +140,10 @@ def make_gvg_pipeline(
         says, with this weight, whether the room is a corridor; the
         transformer computes the topology when it is positive. Measured on
         the protocols in ``docs/results.md``, both on one machine: 0.5
-        gives 90.3 % against 88.7 without it over three draws of the
-        synthetic buildings (77 against 72 of 78 maps above their majority
-        rates), 0.9 points less on the shipped draw; 1.0 did worse. 0
-        switches it off (the recipe of before).
+        gives 90.3 % (pockets kept) against 88.7 without it over three
+        draws of the synthetic buildings (77 against 72 of 78 maps above
+        their majority rates), 0.9 points less on the shipped draw; 1.0 did
+        worse. 0 switches it off (the recipe of before).
     room_topology_min_area : float, default=4.0
         ``room_topology_min_area`` of the transformer, in square metres: for
         the topology only, regions smaller than this (pockets that furniture
