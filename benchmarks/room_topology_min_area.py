@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 from _run_files import DEFAULT_DATA
-from room_topology_proxy import CORRIDOR, room_table
+from room_topology_proxy import CORRIDOR, room_table, with_corridor_voice
 
 from sklearn_gvgplace.experiments import load_real_maps, make_synthetic_training_set
 from sklearn_gvgplace.fusion._room_shape import (
@@ -40,22 +40,15 @@ def room_classes(train, test):
     labelled = (s_room >= 0) & (s_label >= 0)
     classes = np.unique(s_label[labelled])
     codes = np.searchsorted(classes, s_label[labelled])
-    all_rooms = np.arange(t_shape.shape[0])
     shapes, prior, _ = fit_room_shape_classifier(
         s_shape, s_room[labelled], codes, classes.size, weight="nodes"
     )
-    score = room_shape_log_likelihood(shapes, prior, t_shape, all_rooms, classes.size)
-    voice, voice_prior, _ = fit_room_shape_classifier(
-        s_topo,
-        s_room[labelled],
-        (s_label[labelled] == CORRIDOR).astype(np.int64),
-        2,
-        weight="nodes",
+    score = room_shape_log_likelihood(
+        shapes, prior, t_shape, np.arange(t_shape.shape[0]), classes.size
     )
-    said = room_shape_log_likelihood(voice, voice_prior, t_topo, all_rooms, 2)
-    corridor = classes == CORRIDOR
-    score[:, corridor] += said[:, [1]]
-    score[:, ~corridor] += said[:, [0]]
+    score = with_corridor_voice(
+        score, classes, s_topo, s_room[labelled], s_label[labelled], t_topo
+    )
     return classes[score.argmax(axis=1)]
 
 

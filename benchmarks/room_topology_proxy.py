@@ -52,6 +52,28 @@ def room_table(graphs, min_area=0.0):
     return shapes, topology, rooms, np.asarray(table.labels), table.map_ids
 
 
+def with_corridor_voice(score, classes, train_features, rooms, labels, features):
+    """``score`` (log-ratios of the test rooms' classes) with the corridor
+    voice added as the room vote adds it: the log-ratio of a corridor-or-not
+    classifier of ``train_features`` (rooms of the labelled rows ``rooms``,
+    ``labels``) on the corridor column, its complement on every other."""
+    voice, prior, _ = fit_room_shape_classifier(
+        train_features,
+        rooms,
+        (labels == CORRIDOR).astype(np.int64),
+        2,
+        weight="nodes",
+    )
+    said = room_shape_log_likelihood(
+        voice, prior, features, np.arange(features.shape[0]), 2
+    )
+    corridor = classes == CORRIDOR
+    score = score.copy()
+    score[:, corridor] += said[:, [1]]
+    score[:, ~corridor] += said[:, [0]]
+    return score
+
+
 def by_class(args):
     """How many rooms the rooms of each class touch, and their betweenness'
     rank, per group of maps."""
@@ -163,37 +185,23 @@ def main():
             classifier, prior, r_shape, all_rooms, classes.size
         )
         room_classes["shapes, ratio"] = classes[ratio.argmax(axis=1)]
-        corridor = classes == CORRIDOR
-        binary, binary_prior, _ = fit_room_shape_classifier(
-            s_topo,
-            s_room[train],
-            (s_label[train] == CORRIDOR).astype(np.int64),
-            2,
-            weight="nodes",
+        train_rooms, train_labels = s_room[train], s_label[train]
+        voiced = with_corridor_voice(
+            ratio, classes, s_topo, train_rooms, train_labels, r_topo
         )
-        voice = room_shape_log_likelihood(binary, binary_prior, r_topo, all_rooms, 2)
-        shape_ratio = ratio.copy()
-        ratio[:, corridor] += voice[:, [1]]
-        ratio[:, ~corridor] += voice[:, [0]]
-        room_classes["shapes + corridor voice, ratio"] = classes[ratio.argmax(axis=1)]
+        room_classes["shapes + corridor voice, ratio"] = classes[voiced.argmax(axis=1)]
         # The voice hearing the room's shape as well as its topology: a
         # cluttered lab's segments lie among many rooms like a corridor, but
         # are not long and narrow.
-        binary, binary_prior, _ = fit_room_shape_classifier(
+        voiced = with_corridor_voice(
+            ratio,
+            classes,
             np.hstack([s_shape, s_topo]),
-            s_room[train],
-            (s_label[train] == CORRIDOR).astype(np.int64),
-            2,
-            weight="nodes",
+            train_rooms,
+            train_labels,
+            np.hstack([r_shape, r_topo]),
         )
-        voice = room_shape_log_likelihood(
-            binary, binary_prior, np.hstack([r_shape, r_topo]), all_rooms, 2
-        )
-        shape_ratio[:, corridor] += voice[:, [1]]
-        shape_ratio[:, ~corridor] += voice[:, [0]]
-        room_classes["shapes + shape-topology voice"] = classes[
-            shape_ratio.argmax(axis=1)
-        ]
+        room_classes["shapes + shape-topology voice"] = classes[voiced.argmax(axis=1)]
         for name, room_class in room_classes.items():
             accuracy = [
                 np.mean(

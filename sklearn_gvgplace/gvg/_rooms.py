@@ -578,8 +578,6 @@ def _room_groups(n_rooms, edges, boundary, area, min_area):
     so the result does not depend on the order of ``edges``.
     """
     group = np.arange(n_rooms)
-    if min_area <= 0:
-        return group
     # Boundary length with each neighbouring group, for the groups' roots.
     touching = [{} for _ in range(n_rooms)]
     for (a, b), length in zip(edges.tolist(), boundary.tolist()):
