@@ -12,6 +12,10 @@ the rooms of draws 5 and 6, which no candidate trained on. The real maps
 whether the choice carries over, not to make it. No network takes part.
 
     python benchmarks/room_topology_min_area.py --areas 0 2 4 6 8
+    python benchmarks/room_topology_min_area.py --areas 4 --voice-weights 0 0.5 1 2
+
+(the second: how much the corridor voice should weigh against the shapes,
+on the same rooms).
 
 Prints, per candidate, node accuracy of the rooms' classes, how often
 "corridor or not" is right, and (real maps) the mean over maps, the worst
@@ -32,7 +36,7 @@ from sklearn_gvgplace.fusion._room_shape import (
 )
 
 
-def room_classes(train, test):
+def room_classes(train, test, voice_weight=1.0):
     """The class of every test room from the shapes and the corridor voice
     fitted on the training rooms."""
     s_shape, s_topo, s_room, s_label = train[:4]
@@ -47,7 +51,13 @@ def room_classes(train, test):
         shapes, prior, t_shape, np.arange(t_shape.shape[0]), classes.size
     )
     score = with_corridor_voice(
-        score, classes, s_topo, s_room[labelled], s_label[labelled], t_topo
+        score,
+        classes,
+        s_topo,
+        s_room[labelled],
+        s_label[labelled],
+        t_topo,
+        weight=voice_weight,
     )
     return classes[score.argmax(axis=1)]
 
@@ -83,6 +93,14 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data-dir", default=DEFAULT_DATA)
     parser.add_argument("--areas", type=float, nargs="+", default=[0, 2, 4, 6, 8])
+    parser.add_argument(
+        "--voice-weights",
+        type=float,
+        nargs="+",
+        default=[1.0],
+        help="the corridor voice's weight against the shapes' (the pipeline's "
+        "room_topology / room_shape: 0.5 / 0.5 = 1)",
+    )
     parser.add_argument("--train-draws", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--test-draws", type=int, nargs="+", default=[5, 6])
     args = parser.parse_args()
@@ -106,40 +124,47 @@ def main():
             room_table(test_graphs, area),
             room_table(real, area),
         )
-        synthetic, on_real = [], []
-        for graphs in train_graphs.values():
-            train = room_table(graphs, area)
-            synthetic.append(
-                node_scores(room_classes(train, synthetic_test), synthetic_test)
-            )
-            on_real.append(node_scores(room_classes(train, real_test), real_test))
-        mean = {
-            key: np.mean([s[key] for s in synthetic])
-            for key in ("accuracy", "corridor or not")
-        }
-        if not majority_printed:
-            print(
-                "majority-class rate: synthetic test "
-                f"{synthetic[0]['majority']:5.1f} (corridor or not "
-                f"{synthetic[0]['corridor majority']:5.1f}) | real maps, mean "
-                f"over maps {on_real[0]['map majority']:5.1f} (corridor or not, "
-                f"all nodes {on_real[0]['corridor majority']:5.1f})",
-                flush=True,
-            )
-            majority_printed = True
-        map_means = [np.mean(s["maps"]) for s in on_real]
-        worst = min(min(s["maps"]) for s in on_real)
-        corridor = np.mean([s["corridor or not"] for s in on_real])
-        class_2 = np.mean([s["class 2"] for s in on_real])
-        print(
-            f"min_area {area:4.1f} m2 | synthetic test: accuracy "
-            f"{mean['accuracy']:5.1f}, corridor or not "
-            f"{mean['corridor or not']:5.1f} | real maps: mean "
-            f"{np.mean(map_means):5.1f} (worst map {worst:4.1f}), corridor or "
-            f"not {corridor:5.1f}, class-2 recall {class_2:4.1f} "
-            f"({time.perf_counter() - start:.0f} s)",
-            flush=True,
-        )
+        trains = [room_table(graphs, area) for graphs in train_graphs.values()]
+        for weight in args.voice_weights:
+            synthetic = [
+                node_scores(room_classes(t, synthetic_test, weight), synthetic_test)
+                for t in trains
+            ]
+            on_real = [
+                node_scores(room_classes(t, real_test, weight), real_test)
+                for t in trains
+            ]
+            if not majority_printed:
+                print(
+                    "majority-class rate: synthetic test "
+                    f"{synthetic[0]['majority']:5.1f} (corridor or not "
+                    f"{synthetic[0]['corridor majority']:5.1f}) | real maps, mean "
+                    f"over maps {on_real[0]['map majority']:5.1f} (corridor or "
+                    f"not, all nodes {on_real[0]['corridor majority']:5.1f})",
+                    flush=True,
+                )
+                majority_printed = True
+            print(summary(area, weight, synthetic, on_real, start), flush=True)
+
+
+def summary(area, weight, synthetic, on_real, start):
+    """One candidate's line: synthetic test rooms, then the real maps."""
+    mean = {
+        key: np.mean([s[key] for s in synthetic])
+        for key in ("accuracy", "corridor or not")
+    }
+    map_means = [np.mean(s["maps"]) for s in on_real]
+    worst = min(min(s["maps"]) for s in on_real)
+    corridor = np.mean([s["corridor or not"] for s in on_real])
+    class_2 = np.mean([s["class 2"] for s in on_real])
+    return (
+        f"min_area {area:4.1f} m2, voice x{weight:3.1f} | synthetic test: "
+        f"accuracy {mean['accuracy']:5.1f}, corridor or not "
+        f"{mean['corridor or not']:5.1f} | real maps: mean "
+        f"{np.mean(map_means):5.1f} (worst map {worst:4.1f}), corridor or "
+        f"not {corridor:5.1f}, class-2 recall {class_2:4.1f} "
+        f"({time.perf_counter() - start:.0f} s)"
+    )
 
 
 if __name__ == "__main__":

@@ -52,11 +52,15 @@ def room_table(graphs, min_area=0.0):
     return shapes, topology, rooms, np.asarray(table.labels), table.map_ids
 
 
-def with_corridor_voice(score, classes, train_features, rooms, labels, features):
+def with_corridor_voice(
+    score, classes, train_features, rooms, labels, features, weight=1.0
+):
     """``score`` (log-ratios of the test rooms' classes) with the corridor
     voice added as the room vote adds it: the log-ratio of a corridor-or-not
     classifier of ``train_features`` (rooms of the labelled rows ``rooms``,
-    ``labels``) on the corridor column, its complement on every other."""
+    ``labels``) on the corridor column, its complement on every other,
+    ``weight`` times the shapes' (``room_topology / room_shape`` of the
+    fuser)."""
     voice, prior, _ = fit_room_shape_classifier(
         train_features,
         rooms,
@@ -69,8 +73,8 @@ def with_corridor_voice(score, classes, train_features, rooms, labels, features)
     )
     corridor = classes == CORRIDOR
     score = score.copy()
-    score[:, corridor] += said[:, [1]]
-    score[:, ~corridor] += said[:, [0]]
+    score[:, corridor] += weight * said[:, [1]]
+    score[:, ~corridor] += weight * said[:, [0]]
     return score
 
 
