@@ -33,6 +33,17 @@ def test_pretrained_labels_a_new_map_without_refitting(model):
     assert np.mean(labels[known] == g.labels[known]) > majority
 
 
+@pytest.mark.parametrize("resolution", [0.025, 0.05, 0.1])
+def test_pretrained_labels_maps_of_any_usual_resolution(model, resolution):
+    # The same building drawn at SLAM packages' usual resolutions: the model
+    # sees metres, not cells, so it beats the majority class at each.
+    g = make_office_building("T", scale=0.35, resolution=resolution, random_state=11)
+    labels = model.predict(NodeTable.from_graphs([g]))
+    known = g.labels != -1
+    majority = np.max(np.bincount(g.labels[known])) / known.sum()
+    assert np.mean(labels[known] == g.labels[known]) > majority + 0.1
+
+
 def test_pretrained_report_describes_the_training_data():
     report = pretrained_report()
     kinds = {m["kind"] for m in report["training_maps"]}
