@@ -18,6 +18,14 @@ def model():
     return load_pretrained()
 
 
+def _accuracy_and_majority(labels, graph):
+    """Accuracy of ``labels`` on the graph's labelled nodes, and the rate of
+    their most frequent class."""
+    known = graph.labels != -1
+    majority = np.max(np.bincount(graph.labels[known])) / known.sum()
+    return np.mean(labels[known] == graph.labels[known]), majority
+
+
 def test_pretrained_labels_a_new_map_without_refitting(model):
     g = make_office_building("T", scale=0.35, random_state=11)
     X = NodeTable.from_graphs([g])
@@ -28,9 +36,8 @@ def test_pretrained_labels_a_new_map_without_refitting(model):
     assert set(labels.tolist()) <= {1, 2, 3}
     np.testing.assert_array_equal(labels, model.classes_[proba.argmax(axis=1)])
     # Better than "every node is the most frequent class" on this building.
-    known = g.labels != -1
-    majority = np.max(np.bincount(g.labels[known])) / known.sum()
-    assert np.mean(labels[known] == g.labels[known]) > majority
+    accuracy, majority = _accuracy_and_majority(labels, g)
+    assert accuracy > majority
 
 
 @pytest.mark.parametrize("resolution", [0.025, 0.05, 0.1])
@@ -38,10 +45,10 @@ def test_pretrained_labels_maps_of_any_usual_resolution(model, resolution):
     # The same building drawn at SLAM packages' usual resolutions: the model
     # sees metres, not cells, so it beats the majority class at each.
     g = make_office_building("T", scale=0.35, resolution=resolution, random_state=11)
-    labels = model.predict(NodeTable.from_graphs([g]))
-    known = g.labels != -1
-    majority = np.max(np.bincount(g.labels[known])) / known.sum()
-    assert np.mean(labels[known] == g.labels[known]) > majority + 0.1
+    accuracy, majority = _accuracy_and_majority(
+        model.predict(NodeTable.from_graphs([g])), g
+    )
+    assert accuracy > majority + 0.1
 
 
 def test_pretrained_report_describes_the_training_data():
