@@ -75,6 +75,14 @@ def main(argv=None):
         "(default: the recipe's, TRAINING_CORRIDOR_WIDTH_RANGE: 1 2)",
     )
     parser.add_argument(
+        "--dead-ends",
+        type=float,
+        default=None,
+        metavar="MEAN",
+        help="make_buildings(dead_ends=): narrow dead-end corridors per "
+        "synthetic building, on average (default: the recipe's)",
+    )
+    parser.add_argument(
         "--empty-buildings",
         type=int,
         default=0,
@@ -192,6 +200,7 @@ def main(argv=None):
                 if args.corridor_width_range is None
                 else {"corridor_width_range": tuple(args.corridor_width_range)}
             ),
+            **({} if args.dead_ends is None else {"dead_ends": args.dead_ends}),
         )
     if args.exclude_style:
         kept = [g for g in synthetic if not g.name.endswith("-" + args.exclude_style)]

@@ -120,6 +120,14 @@ def main():
     parser.add_argument("--data-dir", default=DEFAULT_DATA)
     parser.add_argument("--draws", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument(
+        "--dead-ends",
+        type=float,
+        default=0.0,
+        metavar="MEAN",
+        help="make_buildings(dead_ends=): narrow dead-end corridors per "
+        "synthetic building, on average (default 0, the recipe's)",
+    )
+    parser.add_argument(
         "--by-class",
         action="store_true",
         help="the topology of each class's rooms instead of the classifier",
@@ -164,7 +172,9 @@ def main():
     }
     all_rooms = np.arange(r_shape.shape[0])
     for draw in args.draws:
-        synthetic = make_synthetic_training_set(random_state=draw)
+        synthetic = make_synthetic_training_set(
+            random_state=draw, dead_ends=args.dead_ends
+        )
         s_shape, s_topo, s_room, s_label, _ = room_table(synthetic)
         train = (s_room >= 0) & (s_label >= 0)
         classes = np.unique(s_label[train])

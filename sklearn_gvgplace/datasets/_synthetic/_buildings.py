@@ -30,6 +30,7 @@ from .._scans import scanned_place_graph
 from ._artefacts import ARTEFACT_KINDS, apply_artefacts, check_artefacts
 from ._floorplan import (
     CORRIDOR,
+    add_dead_ends,
     ensure_classes,
     finish,
     place_doors,
@@ -178,6 +179,7 @@ def _generate(
     room_sizes="uniform",
     doorway_depth=None,
     corridor_width=1.0,
+    dead_ends=0.0,
 ):
     """Floor plan, occupancy grid, label raster and room raster of a building.
 
@@ -192,6 +194,10 @@ def _generate(
     if furniture > 1.0 or any_artefact:
         extra_rng, art_rng = rng.spawn(2)
     plan = make_plan(style, rng, scale, resolution, room_sizes, corridor_width)
+    if dead_ends > 0:
+        # From a stream of its own, spawned after the extras', so that the
+        # furniture and artefacts' streams are those without dead ends.
+        add_dead_ends(plan, rng.spawn(1)[0], dead_ends)
     ensure_classes(plan, rng)
     plan.exterior_wall = max(2, plan.snap(rng.uniform(0.2, 0.3)))
     set_walls(plan, rng)
@@ -276,6 +282,7 @@ def _clear_obstacles_under_nodes(grid, labels, raster, positions, params):
         "artefacts": [Interval(numbers.Real, 0, 1, closed="both"), dict, None],
         "room_sizes": [StrOptions({"uniform", "real"})],
         "corridor_width": [Interval(numbers.Real, 0.5, 3.0, closed="both")],
+        "dead_ends": [Interval(numbers.Real, 0, 20, closed="both")],
         "doorway_depth": [Interval(numbers.Real, 0, 5, closed="both"), None],
         "gvg_params": [dict, None],
         "random_state": ["random_state"],
@@ -298,6 +305,7 @@ def make_office_building(
     artefacts=None,
     room_sizes="uniform",
     corridor_width=1.0,
+    dead_ends=0.0,
     doorway_depth=None,
     gvg_params=None,
     random_state=None,
@@ -416,6 +424,16 @@ def make_office_building(
         cross corridors 1.5-2.4 m); real buildings range wider, from 1.5 m
         in narrow office wings to halls of 4-6 m. The rest of the building
         is drawn as at 1 (the footprint grows by the extra width).
+    dead_ends : float, default=0.0
+        Mean number of narrow dead-end corridors cut into the room strips,
+        in [0, 20] (the number is drawn from a Poisson law; fewer where the
+        plan has fewer rooms to cut them from). Each is 1.2-2.0 m wide and
+        runs from a corridor through the whole depth of the room it is cut
+        from, sometimes closed by a small room; that room keeps the rest and
+        may open onto it. The styles draw few such stubs themselves; real
+        floors (the Intel lab) have several. At 0 the building is the one
+        drawn before this option existed; above 0, the rooms beside the
+        stubs and their doors differ.
     doorway_depth : float or None, default=None
         Which nodes have the category ``"doorway"`` (class 4 of the room /
         corridor / doorway label space): None, those in a door's wall gap
@@ -511,6 +529,7 @@ def make_office_building(
         room_sizes=room_sizes,
         doorway_depth=doorway_depth,
         corridor_width=corridor_width,
+        dead_ends=dead_ends,
     )
     params = dict(gvg_params or {})
     coarse = "min_speck_area" not in params and 2.5 * resolution**2 > 0.01
@@ -578,6 +597,10 @@ def _cache_key(style, params):
     bound.apply_defaults()
     arguments = dict(bound.arguments)
     arguments.pop("cache_dir")
+    # Without dead ends the building is the one drawn before the option
+    # existed: it keeps the key it was cached under.
+    if arguments["dead_ends"] == 0:
+        arguments.pop("dead_ends")
     seed = arguments["random_state"]
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
         raise ValueError(

@@ -433,6 +433,93 @@ def ensure_classes(plan, rng):
         plan.spaces[small].kind = "office" if areas[small] <= 20 else "double_office"
 
 
+#: Rooms a dead-end corridor may be cut from (not stairs, lifts, shafts or the
+#: open spaces that already belong to their corridor).
+_CUTTABLE = (
+    "office",
+    "double_office",
+    "kitchen",
+    "bathroom",
+    "printer",
+    "meeting",
+    "lab",
+)
+
+
+def add_dead_ends(plan, rng, expected):
+    """Cut narrow dead-end corridors into the room strips of a plan.
+
+    Real floors have short corridors that end in a wall or a small room: a
+    stub off the main corridor, 1-2 m wide, a few metres long, with few
+    doors or none. The styles draw few of them, so a classifier trained on
+    them reads such stubs as narrow rooms. The number of stubs is drawn from
+    a Poisson law of mean ``expected``; each takes the side, 1.2-2.0 m wide,
+    of a room that faces a corridor and runs the room's whole depth (a small
+    room closes its end one time in three where the room is deep enough).
+    The room keeps the rest (at least 2.4 m) and, one time in two, its door
+    moves onto the stub.
+    """
+    res = plan.resolution
+    corridors = [s for s in plan.spaces if s.kind == "corridor"]
+    candidates = []
+    for k, room in enumerate(plan.spaces):
+        if room.kind not in _CUTTABLE:
+            continue
+        for corridor in corridors:
+            for side, _, lo, hi in _contacts(room.rect, corridor.rect):
+                if side in room.door_side:
+                    candidates.append((k, side, lo, hi, corridor.rect))
+    n = min(int(rng.poisson(expected)), len(candidates))
+    cut = set()
+    for idx in rng.permutation(len(candidates)):
+        if len(cut) == n:
+            break
+        k, side, lo, hi, corridor = candidates[idx]
+        if k in cut:
+            continue
+        i0, j0, i1, j1 = plan.spaces[k].rect
+        along_x = side in ("N", "S")
+        a0, a1 = (i0, i1) if along_x else (j0, j1)
+        depth = ((j1 - j0) if along_x else (i1 - i0)) * res
+        width = plan.snap(rng.uniform(1.2, 2.0))
+        if depth < 3.5 or (a1 - a0 - width) * res < 2.4:
+            continue
+        # At one end of the room, where the corridor runs past it.
+        low_end = rng.random() < 0.5
+        s0 = a0 if low_end else a1 - width
+        if s0 < lo or s0 + width > hi:
+            low_end = not low_end
+            s0 = a0 if low_end else a1 - width
+            if s0 < lo or s0 + width > hi:
+                continue
+        closed = depth >= 6.0 and rng.random() < 1 / 3
+        end = plan.snap(rng.uniform(2.5, min(4.0, depth - 3.0))) if closed else 0
+        # Across the room, from the corridor's far side (corridors overlap
+        # without a wall) to the back of the strip, less the end room.
+        c0, c1 = (corridor[1], corridor[3]) if along_x else (corridor[0], corridor[2])
+        r0, r1 = (j0, j1) if along_x else (i0, i1)
+        if side in ("S", "W"):  # the corridor lies below the room
+            d0, d1, back = c0, r1 - end, (r1 - end, r1)
+        else:
+            d0, d1, back = r0 + end, c1, (r0, r0 + end)
+
+        def rect(b0, b1, d0, d1, along_x=along_x):
+            """Cells [b0, b1) along the corridor, [d0, d1) across it."""
+            return (b0, d0, b1, d1) if along_x else (d0, b0, d1, b1)
+
+        plan.add("corridor", rect(s0, s0 + width, d0, d1))
+        if end:
+            plan.add("printer", rect(s0, s0 + width, *back), side)
+        room = plan.spaces[k]
+        rest = (a0 + width, a1) if low_end else (a0, a1 - width)
+        room.rect = rect(*rest, r0, r1)
+        if rng.random() < 0.5:
+            room.door_side = (
+                ("W" if low_end else "E") if along_x else ("S" if low_end else "N")
+            )
+        cut.add(k)
+
+
 # ------------------------------------------------------------------ geometry
 def _contacts(a, b):
     """Shared boundary segments of rectangles ``a`` and ``b``.
