@@ -20,6 +20,7 @@ from sklearn_gvgplace.datasets import (
 )
 from sklearn_gvgplace.datasets._synthetic._buildings import (
     _SEED_MAX,
+    _cache_key,
     _generate,
     _plan_buildings,
     _realistic_params,
@@ -31,6 +32,7 @@ from sklearn_gvgplace.datasets._synthetic._floorplan import (
     GROUP,
     ROOM,
     _contacts,
+    add_dead_ends,
     ensure_classes,
     place_doors,
     set_walls,
@@ -68,9 +70,11 @@ def _valid(g):
     assert np.all(np.isinf(g.scans) | (g.scans >= 0))
 
 
-def _plan(style, seed, scale, room_sizes="uniform", corridor_width=1.0):
+def _plan(style, seed, scale, room_sizes="uniform", corridor_width=1.0, dead_ends=0.0):
     rng = np.random.default_rng(seed)
     plan = make_plan(style, rng, scale, 0.05, room_sizes, corridor_width)
+    if dead_ends:
+        add_dead_ends(plan, rng.spawn(1)[0], dead_ends)
     ensure_classes(plan, rng)
     set_walls(plan, rng)
     place_doors(plan, rng)
@@ -119,11 +123,12 @@ def test_new_styles_have_their_character():
     scale=st.floats(0.2, 1.5),
     room_sizes=st.sampled_from(["uniform", "real"]),
     corridor_width=st.one_of(st.just(1.0), st.floats(0.5, 3.0)),
+    dead_ends=st.one_of(st.just(0.0), st.floats(0.0, 6.0)),
 )
 def test_plans_tile_the_footprint_and_connect_every_room(
-    style, seed, scale, room_sizes, corridor_width
+    style, seed, scale, room_sizes, corridor_width, dead_ends
 ):
-    plan = _plan(style, seed, scale, room_sizes, corridor_width)
+    plan = _plan(style, seed, scale, room_sizes, corridor_width, dead_ends)
     fp = plan.footprint_mask()
     cover = np.zeros(fp.shape, dtype=np.int64)
     corridor = np.zeros(fp.shape, dtype=bool)
@@ -166,6 +171,7 @@ def test_defaults_leave_the_building_unchanged():
         {"artefacts": {}},
         {"artefacts": dict.fromkeys(ARTEFACT_KINDS, 0.0)},
         {"furniture": 1.0, "room_sizes": "uniform"},
+        {"dead_ends": 0.0},
     ):
         _same(base, make_office_building("loop", scale=0.35, random_state=4, **kwargs))
 
@@ -711,3 +717,80 @@ def test_make_buildings_rejects_bad_values(kwargs, match):
     kwargs = {"n_buildings": 1, "scale": 0.2, **kwargs}
     with pytest.raises(ValueError, match=match):
         make_buildings(**kwargs)
+
+
+# ------------------------------------------------------------- dead ends
+@settings(max_examples=40, deadline=None)
+@given(
+    style=st.sampled_from(ALL_BUILDING_STYLES),
+    seed=st.integers(0, 2**31 - 2),
+    scale=st.floats(0.3, 1.5),
+    expected=st.floats(0.5, 6.0),
+)
+def test_dead_ends_are_narrow_stubs_cut_from_rooms(style, seed, scale, expected):
+    rng = np.random.default_rng(seed)
+    plan = make_plan(style, rng, scale, 0.05)
+    before = [s.rect for s in plan.spaces]
+    add_dead_ends(plan, np.random.default_rng([seed, 1]), expected)
+    res = plan.resolution
+    corridors = [r for r, s in zip(before, plan.spaces) if s.kind == "corridor"]
+    for space in plan.spaces[len(before) :]:
+        i0, j0, i1, j1 = space.rect
+        if space.kind != "corridor":
+            # The small room that closes a stub's end.
+            assert space.kind == "printer"
+            continue
+        # 1.2-2.0 m across, to a cell of rounding, longer than it is wide.
+        across, along = sorted(((i1 - i0) * res, (j1 - j0) * res))
+        assert 1.2 - res <= across <= 2.0 + res
+        assert along > across
+        # It opens onto a corridor it overlaps, wall-free.
+        assert any(
+            max(i0, c[0]) < min(i1, c[2]) and max(j0, c[1]) < min(j1, c[3])
+            for c in corridors
+        )
+    # A room a stub was cut from keeps 2.4 m or more along its corridor.
+    for old, space in zip(before, plan.spaces):
+        if space.rect != old:
+            i0, j0, i1, j1 = space.rect
+            assert space.kind != "corridor"
+            assert max(i1 - i0, j1 - j0) * res >= 2.4 - res
+
+
+def test_dead_ends_add_stubs_and_keep_every_class():
+    stubs = []
+    for style in ALL_BUILDING_STYLES:
+        for seed in range(6):
+            plain = _plan(style, seed, 1.0)
+            cut = _plan(style, seed, 1.0, dead_ends=1.0)
+            stubs.append(len(_corridor_widths(cut)) - len(_corridor_widths(plain)))
+    # Poisson draws of mean 1, each kept where a room can give it room.
+    assert min(stubs) >= 0 and 0.6 <= np.mean(stubs) <= 1.4
+    for style in ALL_BUILDING_STYLES:
+        g = make_office_building(style, scale=0.5, dead_ends=3.0, random_state=2)
+        assert set(g.labels.tolist()) >= CLASSES, style
+        _valid(g)
+
+
+def test_dead_ends_are_deterministic_and_pass_through_make_buildings():
+    kwargs = dict(scale=1.0, variety="realistic", random_state=3)
+    a = make_buildings(2, dead_ends=4.0, **kwargs)
+    for x, y in zip(a, make_buildings(2, dead_ends=4.0, n_jobs=2, **kwargs)):
+        _same(x, y)
+    plain = make_buildings(2, **kwargs)
+    # The same styles and draws, stubs added.
+    assert [x.name for x in a] == [y.name for y in plain]
+    # (Rooms under 3.5 m deep give no stub, so a small building may have none.)
+    assert any(not np.array_equal(x.grid.data, y.grid.data) for x, y in zip(a, plain))
+
+
+def test_no_dead_ends_keeps_the_cache_key():
+    key = _cache_key("ring", {"random_state": 0})
+    assert _cache_key("ring", {"random_state": 0, "dead_ends": 0.0}) == key
+    assert _cache_key("ring", {"random_state": 0, "dead_ends": 1.0}) != key
+
+
+@pytest.mark.parametrize("bad", [-1.0, 21.0, float("nan")])
+def test_dead_ends_is_validated(bad):
+    with pytest.raises(ValueError, match="dead_ends"):
+        make_office_building("ring", scale=0.3, dead_ends=bad, random_state=0)
