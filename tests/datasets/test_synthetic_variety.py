@@ -255,11 +255,15 @@ def test_corridor_width_scales_the_corridors(style):
         assert min(narrow) >= 1.5 and max(narrow) <= 3.0
 
 
-def test_wide_corridor_buildings_hold_every_class():
+def _assert_every_style_holds_every_class(**kwargs):
     for style in ALL_BUILDING_STYLES:
-        g = make_office_building(style, scale=0.4, corridor_width=2.0, random_state=0)
+        g = make_office_building(style, **kwargs)
         assert set(g.labels.tolist()) >= CLASSES, style
         _valid(g)
+
+
+def test_wide_corridor_buildings_hold_every_class():
+    _assert_every_style_holds_every_class(scale=0.4, corridor_width=2.0, random_state=0)
 
 
 def test_corridor_width_passes_through_make_buildings():
@@ -766,10 +770,7 @@ def test_dead_ends_add_stubs_and_keep_every_class():
             stubs.append(len(_corridor_widths(cut)) - len(_corridor_widths(plain)))
     # Poisson draws of mean 1, each kept where a room can give it room.
     assert min(stubs) >= 0 and 0.6 <= np.mean(stubs) <= 1.4
-    for style in ALL_BUILDING_STYLES:
-        g = make_office_building(style, scale=0.5, dead_ends=3.0, random_state=2)
-        assert set(g.labels.tolist()) >= CLASSES, style
-        _valid(g)
+    _assert_every_style_holds_every_class(scale=0.5, dead_ends=3.0, random_state=2)
 
 
 def test_dead_ends_are_deterministic_and_pass_through_make_buildings():
