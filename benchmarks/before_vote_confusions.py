@@ -22,12 +22,13 @@ from _run_files import DEFAULT_DATA, load_run, probability_key
 from sklearn_gvgplace.experiments import load_real_maps
 
 
-def layer_keys(run, protocol, row, estimator):
-    """The stored keys of the layers of one test map, in layer order."""
-    keys, layer = [], 1
-    while probability_key(protocol, row, f"{estimator} L{layer}") in run:
-        keys.append(probability_key(protocol, row, f"{estimator} L{layer}"))
-        layer += 1
+def layer_keys(stored, protocol, row, estimator):
+    """The keys in ``stored`` of the layers of one test map, in layer order."""
+    keys = []
+    while (
+        key := probability_key(protocol, row, f"{estimator} L{len(keys) + 1}")
+    ) in stored:
+        keys.append(key)
     return keys
 
 

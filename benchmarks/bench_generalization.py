@@ -80,7 +80,7 @@ def main(argv=None):
         default=None,
         metavar="MEAN",
         help="make_buildings(dead_ends=): narrow dead-end corridors per "
-        "synthetic building, on average (default: the recipe's)",
+        "synthetic building, on average (default 0: none, as in the recipe)",
     )
     parser.add_argument(
         "--empty-buildings",

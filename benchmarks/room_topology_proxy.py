@@ -18,7 +18,8 @@ rate is that of the nodes scored.
     python benchmarks/room_topology_proxy.py --draws 0 1 2 3 4
 
 ``--by-class`` prints instead how the rooms of each class lie among the
-others, on COLD, on ipa and on each draw (rooms by their nodes' labels);
+others (how many they touch, how many touch one only: dead ends, and their
+betweenness), on COLD, on ipa and on each draw (rooms by their nodes' labels);
 with ``--maps NAME ...``, on those real maps one by one, room by room.
 """
 
@@ -91,7 +92,7 @@ def by_class(args):
         }
         for draw in args.draws:
             groups[f"synthetic draw {draw}"] = make_synthetic_training_set(
-                random_state=draw
+                random_state=draw, dead_ends=args.dead_ends
             )
     for name, graphs in groups.items():
         _, topology, rooms, labels, _ = room_table(graphs)
@@ -101,7 +102,8 @@ def by_class(args):
             touched = np.expm1(topology[ids, 0])
             cells.append(
                 f"class {label}: {ids.size} rooms touch {np.median(touched):.0f} "
-                f"(median; mean {touched.mean():.1f}), betweenness rank "
+                f"(median; mean {touched.mean():.1f}; "
+                f"{np.sum(np.round(touched) == 1)} touch one), betweenness rank "
                 f"{topology[ids, 2].mean():.2f}"
             )
             if args.maps:
