@@ -83,6 +83,16 @@ def main(argv=None):
         "synthetic building, on average (default 0: none, as in the recipe)",
     )
     parser.add_argument(
+        "--table-legs",
+        type=float,
+        default=None,
+        metavar="P",
+        help="make_buildings(table_legs=): the chance that a synthetic "
+        "meeting room's table shows as its legs, not as a block (default: "
+        "the generator's own, 0.4 for one table and 0.2 for seminar rows, "
+        "as in the recipe)",
+    )
+    parser.add_argument(
         "--empty-buildings",
         type=int,
         default=0,
@@ -201,6 +211,7 @@ def main(argv=None):
                 else {"corridor_width_range": tuple(args.corridor_width_range)}
             ),
             **({} if args.dead_ends is None else {"dead_ends": args.dead_ends}),
+            **({} if args.table_legs is None else {"table_legs": args.table_legs}),
         )
     if args.exclude_style:
         kept = [g for g in synthetic if not g.name.endswith("-" + args.exclude_style)]

@@ -37,6 +37,7 @@ from sklearn_gvgplace.datasets._synthetic._floorplan import (
     place_doors,
     set_walls,
 )
+from sklearn_gvgplace.datasets._synthetic._furniture import furnish
 from sklearn_gvgplace.datasets._synthetic._layouts import make_plan
 
 NEW_STYLES = ("ring", "open_plan", "double_loaded")
@@ -795,3 +796,98 @@ def test_no_dead_ends_keeps_the_cache_key():
 def test_dead_ends_is_validated(bad):
     with pytest.raises(ValueError, match="dead_ends"):
         make_office_building("ring", scale=0.3, dead_ends=bad, random_state=0)
+
+
+# ------------------------------------------------------------ table legs
+LEG = 0.12
+
+
+def _meeting_room(seed, w, h, table_legs):
+    box = (0.0, 0.0, w, h)
+    shapes, _ = furnish(
+        "meeting",
+        box,
+        [],
+        ["S"],
+        np.random.default_rng(seed),
+        0.05,
+        w * h,
+        min(w, h),
+        table_legs=table_legs,
+    )
+    rects = [sh[1:] for sh in shapes if sh[0] == "rect"]
+    on_wall = [
+        np.isclose(r[0], 0)
+        or np.isclose(r[1], 0)
+        or np.isclose(r[2], w)
+        or np.isclose(r[3], h)
+        for r in rects
+    ]
+    legs = [
+        not wall and np.isclose(r[2] - r[0], LEG) and np.isclose(r[3] - r[1], LEG)
+        for r, wall in zip(rects, on_wall)
+    ]
+    blocks = [not wall and not leg for wall, leg in zip(on_wall, legs)]
+    discs = [sh for sh in shapes if sh[0] == "disc"]
+    return sum(legs), sum(blocks), discs
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 2),
+    w=st.floats(3.0, 14.0),
+    h=st.floats(3.0, 9.0),
+)
+def test_table_legs_draws_tables_as_legs_or_blocks(seed, w, h):
+    legs_1, blocks_1, discs_1 = _meeting_room(seed, w, h, 1.0)
+    legs_0, blocks_0, discs_0 = _meeting_room(seed, w, h, 0.0)
+    # Every table is its legs at 1, a block at 0 (what stands off the walls).
+    assert blocks_1 == 0
+    assert legs_0 == 0
+    # Four legs a table (six when it is long), where the other has a block.
+    assert 4 * blocks_0 <= legs_1 <= 6 * blocks_0
+    # The choice draws one number either way: the chairs are the same.
+    assert discs_1 == discs_0
+
+
+def test_table_legs_share_follows_the_chance():
+    solid = {p: 0 for p in (None, 0.9)}
+    for p in solid:
+        for seed in range(200):
+            legs, blocks, _ = _meeting_room(seed, 7.0, 4.5, p)
+            assert legs == 0 or blocks == 0
+            solid[p] += blocks > 0
+    # None keeps the one-table layout's 60 % of blocks; 0.9 leaves 10 %.
+    assert 0.5 <= solid[None] / 200 <= 0.7
+    assert 0.04 <= solid[0.9] / 200 <= 0.17
+
+
+def test_table_legs_none_is_the_building_of_before_and_keeps_its_key():
+    kwargs = dict(scale=0.5, furniture=0.7, random_state=3)
+    _same(
+        make_office_building("loop", **kwargs),
+        make_office_building("loop", table_legs=None, **kwargs),
+    )
+    key = _cache_key("ring", {"random_state": 0})
+    assert _cache_key("ring", {"random_state": 0, "table_legs": None}) == key
+    assert _cache_key("ring", {"random_state": 0, "table_legs": 0.9}) != key
+
+
+def test_table_legs_pass_through_make_buildings():
+    kwargs = dict(scale=1.0, variety="realistic", random_state=3)
+    legs = make_buildings(3, table_legs=1.0, **kwargs)
+    plain = make_buildings(3, **kwargs)
+    # The same styles and plans; only the furniture differs.
+    assert [x.name for x in legs] == [y.name for y in plain]
+    assert any(
+        not np.array_equal(x.grid.data, y.grid.data) for x, y in zip(legs, plain)
+    )
+    for x, y in zip(legs, plain):
+        _valid(x)
+        assert x.grid.data.shape == y.grid.data.shape
+
+
+@pytest.mark.parametrize("bad", [-0.1, 1.5, float("nan"), "legs"])
+def test_table_legs_is_validated(bad):
+    with pytest.raises(ValueError, match="table_legs"):
+        make_office_building("ring", scale=0.3, table_legs=bad, random_state=0)

@@ -122,7 +122,7 @@ def _keepouts(plan, k, res):
     return out
 
 
-def _furniture(plan, rng, clutter, furniture=1.0, extra_rng=None):
+def _furniture(plan, rng, clutter, furniture=1.0, extra_rng=None, table_legs=None):
     """Furniture shapes of every space.
 
     ``furniture`` below 1 keeps each piece with probability
@@ -153,6 +153,7 @@ def _furniture(plan, rng, clutter, furniture=1.0, extra_rng=None):
             width,
             extra=extra,
             extra_rng=extra_rng,
+            table_legs=table_legs,
         )
         shapes += room[:n_own]
         extras += room[n_own:]
@@ -180,6 +181,7 @@ def _generate(
     doorway_depth=None,
     corridor_width=1.0,
     dead_ends=0.0,
+    table_legs=None,
 ):
     """Floor plan, occupancy grid, label raster and room raster of a building.
 
@@ -209,7 +211,9 @@ def _generate(
     wall_noise(raster, rng, noise, resolution)
     walls = raster.known & ~raster.free & ~raster.specks if any_artefact else None
     if clutter > 0 and furniture > 0:
-        plan.furniture = _furniture(plan, rng, clutter, furniture, extra_rng)
+        plan.furniture = _furniture(
+            plan, rng, clutter, furniture, extra_rng, table_legs
+        )
         _draw_shapes(raster, plan.furniture, resolution)
     data, labels, rooms = finish(raster)
     if any_artefact:
@@ -283,6 +287,7 @@ def _clear_obstacles_under_nodes(grid, labels, raster, positions, params):
         "room_sizes": [StrOptions({"uniform", "real"})],
         "corridor_width": [Interval(numbers.Real, 0.5, 3.0, closed="both")],
         "dead_ends": [Interval(numbers.Real, 0, 20, closed="both")],
+        "table_legs": [Interval(numbers.Real, 0, 1, closed="both"), None],
         "doorway_depth": [Interval(numbers.Real, 0, 5, closed="both"), None],
         "gvg_params": [dict, None],
         "random_state": ["random_state"],
@@ -306,6 +311,7 @@ def make_office_building(
     room_sizes="uniform",
     corridor_width=1.0,
     dead_ends=0.0,
+    table_legs=None,
     doorway_depth=None,
     gvg_params=None,
     random_state=None,
@@ -434,6 +440,13 @@ def make_office_building(
         floors (the Intel lab) have several. At 0 the building is the one
         drawn before this option existed; above 0, the rooms beside the
         stubs and their doors differ.
+    table_legs : float or None, default=None
+        Chance, in [0, 1], that a meeting room's table is drawn as a laser
+        below the table top sees it, by its legs, rather than as a solid
+        block (a real scan of a meeting room is mostly open floor ringed by
+        chairs). None keeps each layout's own chance: 0.4 for one table,
+        0.2 for seminar rows. The floor plan is the same whatever the
+        value; the furniture kept at ``furniture`` below 1 differs.
     doorway_depth : float or None, default=None
         Which nodes have the category ``"doorway"`` (class 4 of the room /
         corridor / doorway label space): None, those in a door's wall gap
@@ -530,6 +543,7 @@ def make_office_building(
         doorway_depth=doorway_depth,
         corridor_width=corridor_width,
         dead_ends=dead_ends,
+        table_legs=table_legs,
     )
     params = dict(gvg_params or {})
     coarse = "min_speck_area" not in params and 2.5 * resolution**2 > 0.01
@@ -597,10 +611,13 @@ def _cache_key(style, params):
     bound.apply_defaults()
     arguments = dict(bound.arguments)
     arguments.pop("cache_dir")
-    # Without dead ends the building is the one drawn before the option
-    # existed: it keeps the key it was cached under.
+    # Without dead ends (and with the layouts' own tables) the building is
+    # the one drawn before the option existed: it keeps the key it was
+    # cached under.
     if arguments["dead_ends"] == 0:
         arguments.pop("dead_ends")
+    if arguments["table_legs"] is None:
+        arguments.pop("table_legs")
     seed = arguments["random_state"]
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
         raise ValueError(

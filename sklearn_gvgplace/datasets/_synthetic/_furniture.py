@@ -210,8 +210,12 @@ def _office(P, rng, double):
         P.along_wall(P.walls(False)[0], rng.uniform(1.4, 2.0), rng.uniform(0.7, 0.85))
 
 
-def _meeting(P, rng, area):
-    """A table with chairs around it (or seminar rows), a sideboard, a board."""
+def _meeting(P, rng, area, table_legs=None):
+    """A table with chairs around it (or seminar rows), a sideboard, a board.
+
+    ``table_legs``: the chance that a table shows as its legs rather than as
+    a block (None: 0.2 for the seminar rows, 0.4 for the one table).
+    """
     w, h = P.size
     long_, short = max(w, h), min(w, h)
     horizontal = w >= h
@@ -231,7 +235,7 @@ def _meeting(P, rng, area):
                     r = (x0 + a, y0 + b, x0 + a + tw, y0 + b + tl)
                 else:
                     r = (x0 + b, y0 + a, x0 + b + tl, y0 + a + tw)
-                if P.table(r, solid_p=0.8):
+                if P.table(r, solid_p=_solid_p(table_legs, 0.8)):
                     P.chairs_around(r, 0.7, p=0.6)
     elif short >= 2.9:
         tl = min(rng.uniform(0.45, 0.75) * long_, long_ - 2.2)
@@ -252,7 +256,7 @@ def _meeting(P, rng, area):
                     cx + jx + tw / 2,
                     cy + jy + tl / 2,
                 )
-            if P.table(r):
+            if P.table(r, solid_p=_solid_p(table_legs, 0.6)):
                 P.chairs_around(r, rng.uniform(0.6, 0.8))
                 break
     else:
@@ -271,6 +275,11 @@ def _meeting(P, rng, area):
             r = P.along_wall(side, 0.5, 0.5, tries=4)
             if r is not None:
                 P.shapes[-1] = ("disc", (r[0] + r[2]) / 2, (r[1] + r[3]) / 2, 0.24)
+
+
+def _solid_p(table_legs, default):
+    """The chance of a solid table: ``default``, or ``1 - table_legs``."""
+    return default if table_legs is None else 1.0 - table_legs
 
 
 def _benches_along(P, rng, side, depth):
@@ -696,6 +705,7 @@ def furnish(
     width,
     extra=0.0,
     extra_rng=None,
+    table_legs=None,
 ):
     """Shapes (metres) of the furniture of one space.
 
@@ -722,6 +732,10 @@ def furnish(
     extra_rng : numpy.random.Generator, default=None
         Draws the extra pieces (so that the room's own furniture stays the
         same whatever ``extra``); required when ``extra > 0``.
+    table_legs : float or None, default=None
+        Chance that a meeting room's table is drawn as a laser below the
+        table top sees it, by its legs, rather than as a solid block. None:
+        each layout's own (0.4 for one table, 0.2 for seminar rows).
 
     Returns
     -------
@@ -735,7 +749,7 @@ def furnish(
     if kind in ("office", "double_office"):
         _office(P, rng, kind == "double_office" or area > 22)
     elif kind == "meeting":
-        _meeting(P, rng, area)
+        _meeting(P, rng, area, table_legs)
     elif kind in ("lab", "open_lab"):
         _lab(P, rng, area, kind == "open_lab")
     elif kind == "kitchen":
