@@ -93,6 +93,15 @@ def main(argv=None):
         "as in the recipe)",
     )
     parser.add_argument(
+        "--large-rooms",
+        type=float,
+        default=None,
+        metavar="MEAN",
+        help="make_buildings(large_rooms=): large rooms of class 1 (25-50 m2, "
+        "two small rooms joined) per synthetic building, on average (default "
+        "0: none, as in the recipe)",
+    )
+    parser.add_argument(
         "--empty-buildings",
         type=int,
         default=0,
@@ -212,6 +221,7 @@ def main(argv=None):
             ),
             **({} if args.dead_ends is None else {"dead_ends": args.dead_ends}),
             **({} if args.table_legs is None else {"table_legs": args.table_legs}),
+            **({} if args.large_rooms is None else {"large_rooms": args.large_rooms}),
         )
     if args.exclude_style:
         kept = [g for g in synthetic if not g.name.endswith("-" + args.exclude_style)]

@@ -34,6 +34,7 @@ from sklearn_gvgplace.datasets._synthetic._floorplan import (
     _contacts,
     add_dead_ends,
     ensure_classes,
+    merge_large_rooms,
     place_doors,
     set_walls,
 )
@@ -891,3 +892,74 @@ def test_table_legs_pass_through_make_buildings():
 def test_table_legs_is_validated(bad):
     with pytest.raises(ValueError, match="table_legs"):
         make_office_building("ring", scale=0.3, table_legs=bad, random_state=0)
+
+
+# ----------------------------------------------------------- large rooms
+@settings(max_examples=40, deadline=None)
+@given(
+    style=st.sampled_from(ALL_BUILDING_STYLES),
+    seed=st.integers(0, 2**31 - 2),
+    scale=st.floats(0.3, 1.5),
+    expected=st.floats(0.5, 8.0),
+)
+def test_large_rooms_join_two_small_rooms_of_one_strip(style, seed, scale, expected):
+    plan = make_plan(style, np.random.default_rng(seed), scale, 0.05)
+    before = [(s.kind, s.rect, s.door_side) for s in plan.spaces]
+    n = merge_large_rooms(plan, np.random.default_rng([seed, 2]), expected)
+    res = plan.resolution
+    assert len(plan.spaces) == len(before) - n
+    old = {rect: (kind, side) for kind, rect, side in before}
+    grown = [s for s in plan.spaces if s.rect not in old]
+    assert len(grown) == n
+    for space in grown:
+        # Class 1, 25-50 m2, the union of two small rooms of before that
+        # shared a whole wall and a door side.
+        assert space.label == ROOM and space.kind in ("double_office", "printer")
+        assert 25.0 - 1e-9 <= space.area(res) <= 50.0 + 1e-9
+        parts = [
+            rect
+            for rect, (kind, side) in old.items()
+            if side == space.door_side
+            and kind in ("office", "double_office", "printer", "kitchen")
+            and rect[0] >= space.rect[0]
+            and rect[1] >= space.rect[1]
+            and rect[2] <= space.rect[2]
+            and rect[3] <= space.rect[3]
+        ]
+        assert len(parts) == 2
+        assert sum((r[2] - r[0]) * (r[3] - r[1]) for r in parts) == (
+            (space.rect[2] - space.rect[0]) * (space.rect[3] - space.rect[1])
+        )
+    # Every other space is as it was.
+    kept = [s for s in plan.spaces if s.rect in old]
+    assert all((s.kind, s.door_side) == old[s.rect] for s in kept)
+
+
+def test_large_rooms_keep_every_class_and_pass_through_make_buildings():
+    _assert_every_style_holds_every_class(scale=0.5, large_rooms=3.0, random_state=2)
+    kwargs = dict(scale=1.0, variety="realistic", random_state=3)
+    large = make_buildings(2, large_rooms=3.0, **kwargs)
+    for x, y in zip(large, make_buildings(2, large_rooms=3.0, n_jobs=2, **kwargs)):
+        _same(x, y)
+    plain = make_buildings(2, **kwargs)
+    assert [x.name for x in large] == [y.name for y in plain]
+    assert any(
+        not np.array_equal(x.grid.data, y.grid.data) for x, y in zip(large, plain)
+    )
+
+
+def test_no_large_rooms_is_the_building_of_before_and_keeps_its_key():
+    kwargs = dict(scale=0.5, random_state=3)
+    _same(
+        make_office_building("loop", **kwargs),
+        make_office_building("loop", large_rooms=0.0, **kwargs),
+    )
+    key = _cache_key("ring", {"random_state": 0})
+    assert _cache_key("ring", {"random_state": 0, "large_rooms": 0.0}) == key
+    assert _cache_key("ring", {"random_state": 0, "large_rooms": 2.0}) != key
+
+
+@pytest.mark.parametrize("bad", [-1.0, 21.0, float("nan")])
+def test_large_rooms_is_validated(bad):
+    with pytest.raises(ValueError, match="large_rooms"):
+        make_office_building("ring", scale=0.3, large_rooms=bad, random_state=0)

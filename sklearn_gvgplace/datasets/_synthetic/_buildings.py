@@ -33,6 +33,7 @@ from ._floorplan import (
     add_dead_ends,
     ensure_classes,
     finish,
+    merge_large_rooms,
     place_doors,
     rasterise,
     set_walls,
@@ -182,6 +183,7 @@ def _generate(
     corridor_width=1.0,
     dead_ends=0.0,
     table_legs=None,
+    large_rooms=0.0,
 ):
     """Floor plan, occupancy grid, label raster and room raster of a building.
 
@@ -200,6 +202,9 @@ def _generate(
         # From a stream of its own, spawned after the extras', so that the
         # furniture and artefacts' streams are those without dead ends.
         add_dead_ends(plan, rng.spawn(1)[0], dead_ends)
+    if large_rooms > 0:
+        # A stream of its own too (after the dead ends' when both are drawn).
+        merge_large_rooms(plan, rng.spawn(1)[0], large_rooms)
     ensure_classes(plan, rng)
     plan.exterior_wall = max(2, plan.snap(rng.uniform(0.2, 0.3)))
     set_walls(plan, rng)
@@ -288,6 +293,7 @@ def _clear_obstacles_under_nodes(grid, labels, raster, positions, params):
         "corridor_width": [Interval(numbers.Real, 0.5, 3.0, closed="both")],
         "dead_ends": [Interval(numbers.Real, 0, 20, closed="both")],
         "table_legs": [Interval(numbers.Real, 0, 1, closed="both"), None],
+        "large_rooms": [Interval(numbers.Real, 0, 20, closed="both")],
         "doorway_depth": [Interval(numbers.Real, 0, 5, closed="both"), None],
         "gvg_params": [dict, None],
         "random_state": ["random_state"],
@@ -312,6 +318,7 @@ def make_office_building(
     corridor_width=1.0,
     dead_ends=0.0,
     table_legs=None,
+    large_rooms=0.0,
     doorway_depth=None,
     gvg_params=None,
     random_state=None,
@@ -447,6 +454,13 @@ def make_office_building(
         chairs). None keeps each layout's own chance: 0.4 for one table,
         0.2 for seminar rows. The floor plan is the same whatever the
         value; the furniture kept at ``furniture`` below 1 differs.
+    large_rooms : float, default=0.0
+        Mean number of large rooms of class 1 (25-50 m^2) made by joining
+        two neighbouring offices, printer rooms or kitchens of one strip,
+        in [0, 20] (a Poisson draw; fewer where the plan has fewer such
+        pairs). The styles' rooms of class 1 stay under 30 m^2, so without
+        them a room's size alone tells class 1 from class 2. At 0 the
+        building is the one drawn before this option existed.
     doorway_depth : float or None, default=None
         Which nodes have the category ``"doorway"`` (class 4 of the room /
         corridor / doorway label space): None, those in a door's wall gap
@@ -544,6 +558,7 @@ def make_office_building(
         corridor_width=corridor_width,
         dead_ends=dead_ends,
         table_legs=table_legs,
+        large_rooms=large_rooms,
     )
     params = dict(gvg_params or {})
     coarse = "min_speck_area" not in params and 2.5 * resolution**2 > 0.01
@@ -618,6 +633,8 @@ def _cache_key(style, params):
         arguments.pop("dead_ends")
     if arguments["table_legs"] is None:
         arguments.pop("table_legs")
+    if arguments["large_rooms"] == 0:
+        arguments.pop("large_rooms")
     seed = arguments["random_state"]
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
         raise ValueError(

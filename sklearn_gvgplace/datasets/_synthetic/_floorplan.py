@@ -520,6 +520,69 @@ def add_dead_ends(plan, rng, expected):
         cut.add(k)
 
 
+#: Rooms two of which, side by side, may become one large room of class 1.
+_MERGEABLE = ("office", "double_office", "printer", "kitchen")
+
+
+def merge_large_rooms(plan, rng, expected, area=(25.0, 50.0)):
+    """Join pairs of neighbouring small rooms into large rooms of class 1.
+
+    The styles' rooms of class 1 stay under 30 m^2, their spaces for groups
+    start at 16: size alone then tells the classes apart, which real
+    buildings do not allow (Freiburg's large office and printer areas are
+    the size of Saarbruecken's meeting room). A Poisson(``expected``)
+    number of pairs of offices, printer rooms or kitchens that share a
+    whole wall, in one strip, lose that wall; the room keeps its door side
+    and becomes a double office (a printer room if either was one) when
+    the two together cover ``area`` square metres.
+    """
+    res = plan.resolution
+    candidates = []
+    for k, a in enumerate(plan.spaces):
+        if a.kind not in _MERGEABLE:
+            continue
+        for m in range(k + 1, len(plan.spaces)):
+            b = plan.spaces[m]
+            if b.kind not in _MERGEABLE or b.door_side != a.door_side:
+                continue
+            if not area[0] <= a.area(res) + b.area(res) <= area[1]:
+                continue
+            for side, _, lo, hi in _contacts(a.rect, b.rect):
+                span = (
+                    (a.rect[1], a.rect[3])
+                    if side in ("W", "E")
+                    else (a.rect[0], a.rect[2])
+                )
+                other = (
+                    (b.rect[1], b.rect[3])
+                    if side in ("W", "E")
+                    else (b.rect[0], b.rect[2])
+                )
+                if (lo, hi) == span == other:
+                    candidates.append((k, m))
+    n = min(int(rng.poisson(expected)), len(candidates))
+    used, removed = set(), []
+    for idx in rng.permutation(len(candidates)):
+        if len(removed) == n:
+            break
+        k, m = candidates[idx]
+        if k in used or m in used:
+            continue
+        a, b = plan.spaces[k], plan.spaces[m]
+        a.rect = (
+            min(a.rect[0], b.rect[0]),
+            min(a.rect[1], b.rect[1]),
+            max(a.rect[2], b.rect[2]),
+            max(a.rect[3], b.rect[3]),
+        )
+        a.kind = "printer" if "printer" in (a.kind, b.kind) else "double_office"
+        used.update((k, m))
+        removed.append(m)
+    for m in sorted(removed, reverse=True):
+        del plan.spaces[m]
+    return len(removed)
+
+
 # ------------------------------------------------------------------ geometry
 def _contacts(a, b):
     """Shared boundary segments of rectangles ``a`` and ``b``.
