@@ -39,6 +39,26 @@ def argmax_labels(entries):
     return classes[proba.argmax(axis=1)]
 
 
+def labels_before_and_after(path, stored, protocol, row, estimator, n_nodes):
+    """A stored test map's labels before the room vote (the mean of its
+    stored layers) and after (the run's), with a clear error when the run
+    stored no layers or holds another number of nodes than the map."""
+    keys = layer_keys(stored, protocol, row, estimator)
+    if not keys:
+        raise SystemExit(
+            f"{path}: no layer probabilities stored for "
+            f"{protocol} {row['map']} (a run made before they were?)"
+        )
+    before = argmax_labels([stored[k] for k in keys])
+    after = argmax_labels([stored[probability_key(protocol, row, estimator)]])
+    if before.size != n_nodes or after.size != n_nodes:
+        raise SystemExit(
+            f"{path}: {protocol} {row['map']}: {before.size} stored "
+            f"nodes, the map has {n_nodes} (another --seed or data?)"
+        )
+    return before, after
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", help="RUN.json[:ESTIMATOR] (default: 'default')")
@@ -68,21 +88,9 @@ def main(argv=None):
             chosen = labels == args.true
             if not chosen.any():
                 continue
-            keys = layer_keys(stored, protocol["name"], row, estimator)
-            if not keys:
-                raise SystemExit(
-                    f"{path}: no layer probabilities stored for "
-                    f"{protocol['name']} {row['map']} (a run made before they were?)"
-                )
-            before = argmax_labels([stored[k] for k in keys])
-            after = argmax_labels(
-                [stored[probability_key(protocol["name"], row, estimator)]]
+            before, after = labels_before_and_after(
+                path, stored, protocol["name"], row, estimator, labels.size
             )
-            if before.shape != labels.shape or after.shape != labels.shape:
-                raise SystemExit(
-                    f"{path}: {protocol['name']} {row['map']}: {before.size} stored "
-                    f"nodes, the map has {labels.size} (another --seed or data?)"
-                )
             print(
                 f"{protocol['name']:15s} {row['map']:18s} of {chosen.sum():4d}: "
                 f"before {np.sum(before[chosen] == args.called):4d}, "

@@ -19,8 +19,8 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-from _run_files import DEFAULT_DATA, load_run, probability_key
-from before_vote_confusions import argmax_labels, layer_keys
+from _run_files import DEFAULT_DATA, load_run
+from before_vote_confusions import labels_before_and_after
 
 from sklearn_gvgplace.experiments import load_real_maps
 
@@ -70,15 +70,8 @@ def main(argv=None):
                 graph = maps[row["map"]]
                 if "room" not in graph.node_attrs:
                     raise SystemExit(f"{row['map']}: its nodes name no room")
-                keys = layer_keys(stored, protocol["name"], row, estimator)
-                if not keys:
-                    raise SystemExit(
-                        f"{path}: no layer probabilities stored for "
-                        f"{protocol['name']} {row['map']}"
-                    )
-                before = argmax_labels([stored[k] for k in keys])
-                after = argmax_labels(
-                    [stored[probability_key(protocol["name"], row, estimator)]]
+                before, after = labels_before_and_after(
+                    path, stored, protocol["name"], row, estimator, graph.n_nodes
                 )
                 print(f"\n{Path(path).name} {protocol['name']} {row['map']}")
                 print("| room | nodes | right before the vote % | after % | called |")

@@ -787,16 +787,27 @@ def test_dead_ends_are_deterministic_and_pass_through_make_buildings():
     assert any(not np.array_equal(x.grid.data, y.grid.data) for x, y in zip(a, plain))
 
 
-def test_no_dead_ends_keeps_the_cache_key():
+# The options added after the cache existed: (name, off, on, bad values).
+ADDED_OPTIONS = [
+    ("dead_ends", 0.0, 1.0, [-1.0, 21.0, float("nan")]),
+    ("table_legs", None, 0.9, [-0.1, 1.5, float("nan"), "legs"]),
+    ("large_rooms", 0.0, 2.0, [-1.0, 21.0, float("nan")]),
+]
+
+
+@pytest.mark.parametrize("name, off, on", [o[:3] for o in ADDED_OPTIONS])
+def test_an_added_option_switched_off_keeps_the_cache_key(name, off, on):
     key = _cache_key("ring", {"random_state": 0})
-    assert _cache_key("ring", {"random_state": 0, "dead_ends": 0.0}) == key
-    assert _cache_key("ring", {"random_state": 0, "dead_ends": 1.0}) != key
+    assert _cache_key("ring", {"random_state": 0, name: off}) == key
+    assert _cache_key("ring", {"random_state": 0, name: on}) != key
 
 
-@pytest.mark.parametrize("bad", [-1.0, 21.0, float("nan")])
-def test_dead_ends_is_validated(bad):
-    with pytest.raises(ValueError, match="dead_ends"):
-        make_office_building("ring", scale=0.3, dead_ends=bad, random_state=0)
+@pytest.mark.parametrize(
+    "name, bad", [(o[0], bad) for o in ADDED_OPTIONS for bad in o[3]]
+)
+def test_an_added_option_is_validated(name, bad):
+    with pytest.raises(ValueError, match=name):
+        make_office_building("ring", scale=0.3, random_state=0, **{name: bad})
 
 
 # ------------------------------------------------------------ table legs
@@ -863,15 +874,13 @@ def test_table_legs_share_follows_the_chance():
     assert 0.04 <= solid[0.9] / 200 <= 0.17
 
 
-def test_table_legs_none_is_the_building_of_before_and_keeps_its_key():
+@pytest.mark.parametrize("name, off", [o[:2] for o in ADDED_OPTIONS])
+def test_an_added_option_switched_off_is_the_building_of_before(name, off):
     kwargs = dict(scale=0.5, furniture=0.7, random_state=3)
     _same(
         make_office_building("loop", **kwargs),
-        make_office_building("loop", table_legs=None, **kwargs),
+        make_office_building("loop", **{name: off}, **kwargs),
     )
-    key = _cache_key("ring", {"random_state": 0})
-    assert _cache_key("ring", {"random_state": 0, "table_legs": None}) == key
-    assert _cache_key("ring", {"random_state": 0, "table_legs": 0.9}) != key
 
 
 def test_table_legs_pass_through_make_buildings():
@@ -886,12 +895,6 @@ def test_table_legs_pass_through_make_buildings():
     for x, y in zip(legs, plain):
         _valid(x)
         assert x.grid.data.shape == y.grid.data.shape
-
-
-@pytest.mark.parametrize("bad", [-0.1, 1.5, float("nan"), "legs"])
-def test_table_legs_is_validated(bad):
-    with pytest.raises(ValueError, match="table_legs"):
-        make_office_building("ring", scale=0.3, table_legs=bad, random_state=0)
 
 
 # ----------------------------------------------------------- large rooms
@@ -946,20 +949,3 @@ def test_large_rooms_keep_every_class_and_pass_through_make_buildings():
     assert any(
         not np.array_equal(x.grid.data, y.grid.data) for x, y in zip(large, plain)
     )
-
-
-def test_no_large_rooms_is_the_building_of_before_and_keeps_its_key():
-    kwargs = dict(scale=0.5, random_state=3)
-    _same(
-        make_office_building("loop", **kwargs),
-        make_office_building("loop", large_rooms=0.0, **kwargs),
-    )
-    key = _cache_key("ring", {"random_state": 0})
-    assert _cache_key("ring", {"random_state": 0, "large_rooms": 0.0}) == key
-    assert _cache_key("ring", {"random_state": 0, "large_rooms": 2.0}) != key
-
-
-@pytest.mark.parametrize("bad", [-1.0, 21.0, float("nan")])
-def test_large_rooms_is_validated(bad):
-    with pytest.raises(ValueError, match="large_rooms"):
-        make_office_building("ring", scale=0.3, large_rooms=bad, random_state=0)
