@@ -726,13 +726,17 @@ def test_make_buildings_rejects_bad_values(kwargs, match):
 
 
 # ------------------------------------------------------------- dead ends
-@settings(max_examples=40, deadline=None)
-@given(
+# A plan of any style, seed and scale, and a mean number of changes to it.
+PLAN_CHANGES = dict(
     style=st.sampled_from(ALL_BUILDING_STYLES),
     seed=st.integers(0, 2**31 - 2),
     scale=st.floats(0.3, 1.5),
-    expected=st.floats(0.5, 6.0),
+    expected=st.floats(0.5, 8.0),
 )
+
+
+@settings(max_examples=40, deadline=None)
+@given(**PLAN_CHANGES)
 def test_dead_ends_are_narrow_stubs_cut_from_rooms(style, seed, scale, expected):
     rng = np.random.default_rng(seed)
     plan = make_plan(style, rng, scale, 0.05)
@@ -899,12 +903,7 @@ def test_table_legs_pass_through_make_buildings():
 
 # ----------------------------------------------------------- large rooms
 @settings(max_examples=40, deadline=None)
-@given(
-    style=st.sampled_from(ALL_BUILDING_STYLES),
-    seed=st.integers(0, 2**31 - 2),
-    scale=st.floats(0.3, 1.5),
-    expected=st.floats(0.5, 8.0),
-)
+@given(**PLAN_CHANGES)
 def test_large_rooms_join_two_small_rooms_of_one_strip(style, seed, scale, expected):
     plan = make_plan(style, np.random.default_rng(seed), scale, 0.05)
     before = [(s.kind, s.rect, s.door_side) for s in plan.spaces]
