@@ -100,12 +100,14 @@ def summary_line(results, estimator):
     return f"mean of protocols {mean:.1f} | " + " | ".join(cells)
 
 
-def class_recall(run, label, estimator=None):
+def class_recall(run, label, estimator=None, protocol=None):
     """Recall of ``label`` over every test node of a run that has it (of one
-    estimator's rows, or of every row)."""
+    estimator's rows, or of every row; of one protocol's, or of all)."""
     hit = total = 0
-    for protocol in run["protocols"]:
-        for row in protocol["rows"]:
+    for p in run["protocols"]:
+        if protocol is not None and p["name"] != protocol:
+            continue
+        for row in p["rows"]:
             if estimator is not None and row["estimator"] != estimator:
                 continue
             classes = row["classes"]

@@ -23,27 +23,12 @@ import json
 from pathlib import Path
 
 import numpy as np
+from _run_files import class_recall
 
 from sklearn_gvgplace.experiments import summarize_protocols
 
 PROTOCOLS = ("cold-fr-sa", "cold-sa-fr", "ipa-lobo", "synthetic-real")
 CLASS2_PROTOCOL = "cold-fr-sa"
-
-
-def class_recall_in(run, protocol, label, estimator):
-    """Recall of ``label`` pooled over one protocol's test maps of a run."""
-    hit = total = 0
-    for p in run["protocols"]:
-        if p["name"] != protocol:
-            continue
-        for row in p["rows"]:
-            if row["estimator"] != estimator or label not in row["classes"]:
-                continue
-            i = row["classes"].index(label)
-            confusion = np.asarray(row["confusion"])
-            hit += confusion[i, i]
-            total += confusion[i].sum()
-    return hit / total if total else float("nan")
 
 
 def draw_figures(path, estimator):
@@ -60,7 +45,7 @@ def draw_figures(path, estimator):
         "mean": 100 * float(np.mean([per[p]["mean"] for p in PROTOCOLS])),
         "above": sum(per[p]["above_majority"] for p in PROTOCOLS),
         "n_maps": sum(per[p]["n_maps"] for p in PROTOCOLS),
-        "class2": 100 * class_recall_in(run, CLASS2_PROTOCOL, 2, estimator),
+        "class2": 100 * class_recall(run, 2, estimator, CLASS2_PROTOCOL),
         "machine": run.get("machine"),
     }
 
